@@ -88,7 +88,7 @@ static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_lins
     memcpy(c, f->v, (size_t)nv * sizeof *c);
     sp_solve_info si;
     (void)analysed;
-    sp_solve_opts so = {1e-10, SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE, 10, 40,
+    sp_solve_opts so = {SP_OPT(ctx, SP_OPT_TOLERANCE), SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE, 10, 40,
                         sp_use_amg(ctx, m), m->x, skip};
     if ((rc = sp_linsys_solve(ctx, ls, b, c, &so, &si)))
         goto done;

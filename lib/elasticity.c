@@ -21,13 +21,6 @@
 #include "element.h"
 #include "elasticity.h"
 
-/* Relative residual of the elastic solve. FORMULATION asks for <= 1e-8;
- * we solve to 1e-10 so that the exact solutions (patch test, uniform
- * growth) come out exact to ~1e-10 in strain whichever solver path is
- * taken: with 1e-8 the stale-factor path left residual strains of 4e-8 of
- * the specified rate where the exact answer is 0 (tests/test_step.c). */
-#define SP_ELASTIC_TOL 1e-10
-
 void sp_elastic_element(const sp_elem_eval *ev, double E, double nu, const double *eps,
                         double *Ke, double *fe)
 {
@@ -392,7 +385,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const doubl
             u[d] = 0;
     sp_solve_info si;
     int stale = SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE;
-    sp_solve_opts so = {SP_ELASTIC_TOL, stale, (int)SP_OPT(ctx, SP_OPT_REFACTOR_ITERATIONS),
+    sp_solve_opts so = {SP_OPT(ctx, SP_OPT_TOLERANCE), stale, (int)SP_OPT(ctx, SP_OPT_REFACTOR_ITERATIONS),
                         (int)SP_OPT(ctx, SP_OPT_AMG_REFRESH_ITERATIONS), sp_use_amg(ctx, m), m->x,
                         pin};
     if ((rc = sp_linsys_solve(ctx, ls, f, u, &so, &si)))

@@ -72,6 +72,9 @@ static const opt_def OPTS[SP_OPT_COUNT] = {
     [SP_OPT_AMG_REFRESH_ITERATIONS] = {"amg_refresh_iterations", "40", NULL, 1, 10000, 0,
                                        "with solver=stale and AMG, rebuild the hierarchy after a "
                                        "solve needing more CG iterations than this"},
+    [SP_OPT_TOLERANCE] = {"tolerance", "1e-8", NULL, 1e-16, 1e-2, 0,
+                          "relative residual |b - A x| / |b| the elastic and diffusion solves "
+                          "reach (FORMULATION 2.6: 1e-8)"},
 };
 
 int sp_use_amg(const sprout_ctx *ctx, const sprout_mesh *m)

@@ -131,9 +131,13 @@ static void uniform_growth(sprout_ctx *ctx, int sphere, const char *mode, double
     sprout_mesh_destroy(&m);
 }
 
-/* Uniform growth along linear polarisers on a box: independent stretches. */
-static void polarised_block(sprout_ctx *ctx, int two)
+/* Uniform growth along linear polarisers on a box: independent stretches.
+ * The answer is exact up to the solve: with the default tolerance (1e-8
+ * relative residual) the stretch and residual errors stay below 1e-6, with
+ * tolerance 1e-12 below 1e-9. */
+static void polarised_block(sprout_ctx *ctx, int two, double tol)
 {
+    sprout_option_set_number(ctx, "tolerance", tol);
     sprout_mesh *m = irregular_cube(ctx);
     double dx[3] = {1, 0, 0}, dy[3] = {0, 1, 0};
     double kpar = 0.9, kpar2 = two ? 0.5 : 0, kper = two ? 0.2 : 0, T = 0.5, dt = 0.1;
@@ -194,11 +198,13 @@ static void polarised_block(sprout_ctx *ctx, int two)
             double ftf = F[p] * F[q] + F[3 + p] * F[3 + q] + F[6 + p] * F[6 + q];
             err = fmax(err, fabs(ftf - (p == q ? sc[p] * sc[p] : 0)) / (sc[p] * sc[q]));
         }
-    printf("%s polariser(s): max stretch error %.3e, max residual rate %.3e\n", two ? "two" : "one",
-           err, maxr);
-    CHECK(err <= 1e-9);
-    CHECK(maxr <= 1e-9);
+    printf("%s polariser(s), tolerance %g: max stretch error %.3e, max residual rate %.3e\n",
+           two ? "two" : "one", tol, err, maxr);
+    double bound = tol >= 1e-8 ? 1e-6 : 1e-9;
+    CHECK(err <= bound);
+    CHECK(maxr <= bound);
     sprout_mesh_destroy(&m);
+    sprout_option_set_number(ctx, "tolerance", 1e-8);
 }
 
 /* Non-uniform growth: the step adds no net translation or rotation. */
@@ -330,8 +336,10 @@ int main(void)
             uniform_growth(ctx, sphere, "exponential", dts[i]);
             uniform_growth(ctx, sphere, "linear", dts[i]);
         }
-    polarised_block(ctx, 0);
-    polarised_block(ctx, 1);
+    for (int two = 0; two <= 1; two++) {
+        polarised_block(ctx, two, 1e-8);
+        polarised_block(ctx, two, 1e-12);
+    }
     no_rigid_motion(ctx);
     refuse_big_step(ctx);
     inversion_and_retry(ctx);

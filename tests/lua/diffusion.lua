@@ -8,7 +8,8 @@ local failures = 0
 local function check(c, msg) if not c then failures = failures + 1; io.stderr:write("FAIL: ", msg, "\n") end end
 local function noop() end
 
-sprout.options { growth_mode = "exponential", poisson = 0.3 }
+-- the discretisation is checked exactly, so the solves go to 1e-12, not the default 1e-8
+sprout.options { growth_mode = "exponential", poisson = 0.3, tolerance = 1e-12 }
 
 -- 1. linear steady profile, clamps on opposite faces of a cube
 do

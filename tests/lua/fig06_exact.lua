@@ -71,7 +71,7 @@ for _, nu in ipairs { 0, 0.3 } do
     local function order(a, b) return -3 * math.log(errs[b] / errs[a]) / math.log(sizes[b] / sizes[a]) end
     local p_all, p_fine = order(1, #errs), order(#errs - 1, #errs)
     print(string.format("  order: overall %.2f, finest pair %.2f", p_all, p_fine))
-    if c.exact then -- uniform growth is reproduced exactly on any mesh (to the solver's 1e-10)
+    if c.exact then -- uniform growth is reproduced exactly on any mesh (to the solver's tolerance)
       for k = 1, #errs do check(errs[k] <= 1e-9, string.format("%s nu=%g: error %.3e on an exact case", c.name, nu, errs[k])) end
     else
       check(p_all >= 1.7, string.format("%s nu=%g: order %.2f < 1.7", c.name, nu, p_all))

@@ -6,7 +6,8 @@
 local failures = 0
 local function check(c, msg) if not c then failures = failures + 1; io.stderr:write("FAIL: ", msg, "\n") end end
 
-sprout.options { dt = 0.1, growth_mode = "exponential", poisson = 0.3, refine = 1, refine_length = 0.45 }
+-- exactness of the remeshing is checked, so the solves go to 1e-12, not the default 1e-8
+sprout.options { dt = 0.1, growth_mode = "exponential", poisson = 0.3, refine = 1, refine_length = 0.45, tolerance = 1e-12 }
 local m = sprout.sphere { radius = 1, resolution = 3 }
 local ne0 = m:nelements()
 local split = 0
