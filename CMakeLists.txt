@@ -18,6 +18,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 include(cmake/FindCHOLMOD.cmake)
+# Threads: OpenMP (gcc's libgomp) when available; results do not depend on
+# the number of threads (lib/parallel.h). -DSPROUT_OPENMP=OFF builds serial.
+option(SPROUT_OPENMP "Use OpenMP threads in assembly and the solvers" ON)
+if(SPROUT_OPENMP)
+  find_package(OpenMP COMPONENTS C)
+endif()
 
 # ---- the engine: lib/ (one module per file), public contract in include/
 file(GLOB SPROUT_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*.c)
@@ -25,12 +31,18 @@ add_library(sprout_obj OBJECT ${SPROUT_LIB_SOURCES})
 target_include_directories(sprout_obj PUBLIC ${CMAKE_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_SOURCE_DIR}/lib)
 target_include_directories(sprout_obj PRIVATE ${CHOLMOD_INCLUDE_DIR})
+if(OpenMP_C_FOUND)
+  target_link_libraries(sprout_obj PRIVATE OpenMP::OpenMP_C)
+endif()
 add_library(sprout SHARED $<TARGET_OBJECTS:sprout_obj>)
 add_library(sprout_static STATIC $<TARGET_OBJECTS:sprout_obj>)
 set_target_properties(sprout_static PROPERTIES OUTPUT_NAME sprout)
 foreach(t sprout sprout_static)
   target_include_directories(${t} PUBLIC ${CMAKE_SOURCE_DIR}/include)
   target_link_libraries(${t} PUBLIC ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS m)
+  if(OpenMP_C_FOUND)
+    target_link_libraries(${t} PUBLIC OpenMP::OpenMP_C)
+  endif()
 endforeach()
 
 # ---- the Lua binding: sees include/ only (lib/ is not on its include path)

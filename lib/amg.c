@@ -419,99 +419,31 @@ static int bsr_transpose(const bsr *A, bsr *T)
 
 /* ------------------------------------------------------------ level 0 */
 
-static int cmp_int(const void *a, const void *b)
-{
-    int x = *(const int *)a, y = *(const int *)b;
-    return (x > y) - (x < y);
-}
-
-static int find_col(const bsr *A, int I, int J)
-{
-    int lo = A->rp[I], hi = A->rp[I + 1] - 1;
-    while (lo <= hi) {
-        int mid = (lo + hi) >> 1, c = A->ci[mid];
-        if (c == J)
-            return mid;
-        if (c < J)
-            lo = mid + 1;
-        else
-            hi = mid - 1;
-    }
-    return -1;
-}
-
-/* The upper-triangle CSC of sparse.h to full BSR with bs x bs blocks. */
+/* The block matrix of sparse.h, copied, with the couplings of pinned dofs
+ * dropped (their diagonal entries kept). */
 static int convert_fine(const sp_pattern *p, const double *values, const unsigned char *pinned,
                         bsr *A)
 {
-    int nb = p->nv, bs = p->bs;
-    int *stamp = malloc((size_t)nb * sizeof *stamp);
-    int *cnt = calloc((size_t)nb + 1, sizeof *cnt);
-    int *up = malloc((size_t)(p->nnz > 0 ? p->nnz : 1) * sizeof *up); /* upper block rows */
-    int *uptr = malloc(((size_t)nb + 1) * sizeof *uptr);
-    int rc = -1;
+    int nb = p->nv, bs = p->bs, bb = bs * bs;
     memset(A, 0, sizeof *A);
-    if (!stamp || !cnt || !up || !uptr)
-        goto done;
-    for (int v = 0; v < nb; v++)
-        stamp[v] = -1;
-    int nu = 0;
-    for (int vj = 0; vj < nb; vj++) {
-        uptr[vj] = nu;
-        for (int j = bs * vj; j < bs * vj + bs; j++)
-            for (int q = p->colptr[j]; q < p->colptr[j + 1]; q++) {
-                int vi = p->rowind[q] / bs;
-                if (stamp[vi] != vj) {
-                    stamp[vi] = vj;
-                    up[nu++] = vi;
-                    cnt[vi]++;
-                    if (vi != vj)
-                        cnt[vj]++;
-                }
+    if (bsr_alloc(A, nb, nb, bs, bs, (size_t)p->nnzb))
+        return -1;
+    memcpy(A->rp, p->rp, ((size_t)nb + 1) * sizeof *A->rp);
+    memcpy(A->ci, p->ci, (size_t)p->nnzb * sizeof *A->ci);
+    memcpy(A->v, values, (size_t)p->nnzb * bb * sizeof *A->v);
+    if (pinned)
+        for (int v = 0; v < nb; v++)
+            for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
+                int u = p->ci[q];
+                double *blk = A->v + (size_t)q * bb;
+                for (int i = 0; i < bs; i++)
+                    for (int k = 0; k < bs; k++) {
+                        int di = bs * v + i, dk = bs * u + k;
+                        if (di != dk && (pinned[di] || pinned[dk]))
+                            blk[i * bs + k] = 0;
+                    }
             }
-    }
-    uptr[nb] = nu;
-    size_t nnzb = 0;
-    for (int v = 0; v < nb; v++)
-        nnzb += (size_t)cnt[v];
-    if (bsr_alloc(A, nb, nb, bs, bs, nnzb))
-        goto done;
-    for (int v = 0; v < nb; v++)
-        A->rp[v + 1] = A->rp[v] + cnt[v];
-    memcpy(cnt, A->rp, (size_t)nb * sizeof *cnt);
-    for (int vj = 0; vj < nb; vj++)
-        for (int q = uptr[vj]; q < uptr[vj + 1]; q++) {
-            int vi = up[q];
-            A->ci[cnt[vi]++] = vj;
-            if (vi != vj)
-                A->ci[cnt[vj]++] = vi;
-        }
-    for (int v = 0; v < nb; v++)
-        qsort(A->ci + A->rp[v], (size_t)(A->rp[v + 1] - A->rp[v]), sizeof(int), cmp_int);
-    memset(A->v, 0, nnzb * bs * bs * sizeof *A->v);
-    for (int j = 0; j < p->n; j++) {
-        int vj = j / bs, b = j % bs, last = -1, pu = -1, pl = -1;
-        for (int q = p->colptr[j]; q < p->colptr[j + 1]; q++) {
-            int i = p->rowind[q], vi = i / bs, a = i % bs;
-            double val = values[q];
-            if (i != j && pinned && (pinned[i] || pinned[j]))
-                val = 0;
-            if (vi != last) {
-                last = vi;
-                pu = find_col(A, vi, vj);
-                pl = vi == vj ? pu : find_col(A, vj, vi);
-            }
-            A->v[(size_t)pu * bs * bs + a * bs + b] = val;
-            A->v[(size_t)pl * bs * bs + b * bs + a] = val;
-        }
-    }
-    rc = 0;
-done:
-    free(stamp);
-    free(cnt);
-    free(up);
-    free(uptr);
-    return rc;
+    return 0;
 }
 
 /* ------------------------------------------------------------ per level */

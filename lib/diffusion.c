@@ -15,6 +15,7 @@
 
 #include "diffusion.h"
 #include "element.h"
+#include "parallel.h"
 
 static int has_dynamics(const sp_field *f)
 {
@@ -39,6 +40,47 @@ static void exact_update(const sprout_mesh *m, sp_field *f, double dt)
     }
 }
 
+typedef struct assembly {
+    const sprout_mesh *m;
+    const sp_field *f;
+    const sp_pattern *pat;
+    double *vals, *b;
+    const unsigned char *skip;
+    double mfac, lfac, dt;
+} assembly;
+
+/* element e into the matrix and b (sp_pattern_foreach) */
+static int assemble_element(void *ud, int e)
+{
+    const assembly *as = ud;
+    const sprout_mesh *m = as->m;
+    const sp_field *f = as->f;
+    const unsigned char *skip = as->skip;
+    double *b = as->b;
+    sp_elem_eval ev;
+    if (sp_element_eval(m, m->x, e, &ev))
+        return 1;
+    const int *ce = &m->conn[m->type * e];
+    double Ae[16], V = ev.w[0];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double Mij = V / 20.0 * (i == j ? 2 : 1);
+            double Lij = V * (ev.dN[0][i][0] * ev.dN[0][j][0] + ev.dN[0][i][1] * ev.dN[0][j][1] +
+                              ev.dN[0][i][2] * ev.dN[0][j][2]);
+            Ae[4 * i + j] = as->mfac * Mij + as->lfac * Lij;
+            double cj = f->v[ce[j]] + as->dt * (f->prod ? f->prod[ce[j]] : 0);
+            if (!(skip && skip[ce[i]]))
+                b[ce[i]] += Mij * cj;
+        }
+    /* clamped columns move to the right-hand side */
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            if (skip && !skip[ce[i]] && skip[ce[j]])
+                b[ce[i]] -= Ae[4 * i + j] * f->v[ce[j]];
+    sp_pattern_add(as->pat, e, Ae, as->vals, skip);
+    return 0;
+}
+
 static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_linsys *ls, double dt)
 {
     int nv = m->nv, rc, rebuilt, analysed;
@@ -52,35 +94,15 @@ static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_lins
         goto done;
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
-    double mfac = 1 + dt * f->decay, lfac = dt * f->D;
-    for (int e = 0; e < m->ne; e++) {
-        sp_elem_eval ev;
-        if (sp_element_eval(m, m->x, e, &ev)) {
-            rc = sp_error(ctx, SPROUT_EMESH, "diffusion of %s: element %d is degenerate", f->name, e);
-            goto done;
-        }
-        const int *ce = &m->conn[m->type * e];
-        double Ae[16], V = ev.w[0];
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++) {
-                double Mij = V / 20.0 * (i == j ? 2 : 1);
-                double Lij = V * (ev.dN[0][i][0] * ev.dN[0][j][0] + ev.dN[0][i][1] * ev.dN[0][j][1] +
-                                  ev.dN[0][i][2] * ev.dN[0][j][2]);
-                Ae[4 * i + j] = mfac * Mij + lfac * Lij;
-                double cj = f->v[ce[j]] + dt * (f->prod ? f->prod[ce[j]] : 0);
-                if (!(skip && skip[ce[i]]))
-                    b[ce[i]] += Mij * cj;
-            }
-        /* clamped columns move to the right-hand side */
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++)
-                if (skip && !skip[ce[i]] && skip[ce[j]])
-                    b[ce[i]] -= Ae[4 * i + j] * f->v[ce[j]];
-        sp_pattern_add(pat, m->conn, e, Ae, vals, skip);
+    assembly as = {m, f, pat, vals, b, skip, 1 + dt * f->decay, dt * f->D, dt};
+    int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    if (bad >= 0) {
+        rc = sp_error(ctx, SPROUT_EMESH, "diffusion of %s: element %d is degenerate", f->name, bad);
+        goto done;
     }
     for (int i = 0; i < nv; i++)
         if (skip && skip[i]) {
-            vals[pat->colptr[i + 1] - 1] = 1.0;
+            *sp_pattern_diag(pat, vals, i) = 1.0;
             b[i] = f->v[i];
         }
     /* initial guess: the old values; the factor of an earlier step (or

@@ -20,6 +20,7 @@
 
 #include "element.h"
 #include "elasticity.h"
+#include "parallel.h"
 
 void sp_elastic_element(const sp_elem_eval *ev, double E, double nu, const double *eps,
                         double *Ke, double *fe)
@@ -225,17 +226,10 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
     if (!w)
         return;
     for (int i = 0; i < k; i++) {
-        sp_pattern_symv(pat, vals, sv->hist[i], w);
-        for (int j = 0; j < k; j++) {
-            double s = 0;
-            for (int d = 0; d < n; d++)
-                s += sv->hist[j][d] * w[d];
-            G[i * k + j] = s;
-        }
-        double s = 0;
-        for (int d = 0; d < n; d++)
-            s += sv->hist[i][d] * f[d];
-        r[i] = s;
+        sp_pattern_spmv(pat, vals, sv->hist[i], w);
+        for (int j = 0; j < k; j++)
+            G[i * k + j] = sp_par_dot(sv->hist[j], w, n);
+        r[i] = sp_par_dot(sv->hist[i], f, n);
     }
     free(w);
     /* Cholesky with a drop tolerance: keep the leading columns that are
@@ -269,9 +263,13 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
             t -= L[p * SP_NHIST + i] * a[p];
         a[i] = t / L[i * SP_NHIST + i];
     }
-    for (int i = 0; i < keep; i++)
-        for (int d = 0; d < n; d++)
-            u[d] += a[i] * sv->hist[i][d];
+    SP_PAR_FOR(n)
+    for (int d = 0; d < n; d++) {
+        double s = 0;
+        for (int i = 0; i < keep; i++)
+            s += a[i] * sv->hist[i][d];
+        u[d] = s;
+    }
 }
 
 static void remember(sp_solver *sv, const double *u, int n)
@@ -295,6 +293,36 @@ static void remember(sp_solver *sv, const double *u, int n)
     sv->n_prev = n;
 }
 
+typedef struct assembly {
+    const sprout_mesh *m;
+    const sp_pattern *pat;
+    double *vals, *f;
+    const unsigned char *pin;
+    const double *eps;
+    double E0, nu;
+    int nq;
+} assembly;
+
+/* element e into K and f (sp_pattern_foreach: rows of its own vertices) */
+static int assemble_element(void *ud, int e)
+{
+    const assembly *as = ud;
+    const sprout_mesh *m = as->m;
+    sp_elem_eval ev;
+    double Ke[18 * 18], fe[18];
+    if (sp_element_eval(m, m->x, e, &ev))
+        return 1;
+    double E = m->young && !isnan(m->young[e]) ? m->young[e] : as->E0;
+    sp_elastic_element(&ev, E, as->nu, &as->eps[9 * as->nq * e], Ke, fe);
+    sp_pattern_add(as->pat, e, Ke, as->vals, as->pin);
+    const int *c = &m->conn[m->type * e];
+    for (int a = 0; a < ev.nn; a++)
+        for (int i = 0; i < 3; i++)
+            if (!as->pin[3 * c[a] + i])
+                as->f[3 * c[a] + i] += fe[3 * a + i];
+    return 0;
+}
+
 int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const double *eps,
                      double *u, sp_elastic_result *res)
 {
@@ -302,7 +330,6 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const doubl
     double t0 = sp_now();
     unsigned char *pin = calloc((size_t)n, 1);
     double *f = calloc((size_t)n, sizeof *f);
-    double Ke[18 * 18], fe[18];
     memset(res, 0, sizeof *res);
     if (!pin || !f) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
@@ -350,27 +377,18 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const doubl
         goto done;
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
-    double E0 = SP_OPT(ctx, SP_OPT_YOUNG), nu = SP_OPT(ctx, SP_OPT_POISSON);
-    for (int e = 0; e < m->ne; e++) {
-        sp_elem_eval ev;
-        if (sp_element_eval(m, m->x, e, &ev)) {
-            rc = sp_error(ctx, SPROUT_EINVAL, "element %d is inverted or degenerate (volume %g)",
-                          e, sp_element_volume(m, e));
-            goto done;
-        }
-        double E = m->young && !isnan(m->young[e]) ? m->young[e] : E0;
-        sp_elastic_element(&ev, E, nu, &eps[9 * nq * e], Ke, fe);
-        sp_pattern_add(pat, m->conn, e, Ke, vals, pin);
-        const int *c = &m->conn[m->type * e];
-        for (int a = 0; a < ev.nn; a++)
-            for (int i = 0; i < 3; i++)
-                if (!pin[3 * c[a] + i])
-                    f[3 * c[a] + i] += fe[3 * a + i];
+    assembly as = {m, pat, vals, f, pin, eps, SP_OPT(ctx, SP_OPT_YOUNG),
+                   SP_OPT(ctx, SP_OPT_POISSON), nq};
+    int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    if (bad >= 0) {
+        rc = sp_error(ctx, SPROUT_EINVAL, "element %d is inverted or degenerate (volume %g)", bad,
+                      sp_element_volume(m, bad));
+        goto done;
     }
     /* pinned dofs: identity rows, zero right-hand side */
     for (int d = 0; d < n; d++)
         if (pin[d])
-            vals[pat->colptr[d + 1] - 1] = 1.0;
+            *sp_pattern_diag(pat, vals, d) = 1.0;
     double t1 = sp_now();
     res->t_assembly = t1 - t0;
     /* initial guess: the energy-optimal combination of the last few steps'

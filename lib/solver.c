@@ -11,13 +11,16 @@
 #include <cholmod.h>
 
 #include "amg.h"
+#include "parallel.h"
 #include "solver.h"
 
 struct sp_linsys {
     cholmod_common c;
     int started;
     sp_pattern pat;
-    cholmod_sparse *A;
+    double *vals;              /* the current values (full block storage) */
+    cholmod_sparse *A;         /* their upper triangle in CSC, for CHOLMOD */
+    int *csc_map;              /* A->x[q] = vals[csc_map[q]] */
     cholmod_factor *L;
     int analysed;              /* L holds a valid symbolic analysis */
     unsigned long mesh_serial; /* what the pattern was built for */
@@ -59,6 +62,10 @@ static void drop_symbolic(sp_linsys *ls)
         cholmod_free_factor(&ls->L, &ls->c);
     if (ls->A)
         cholmod_free_sparse(&ls->A, &ls->c);
+    free(ls->csc_map);
+    ls->csc_map = NULL;
+    free(ls->vals);
+    ls->vals = NULL;
     sp_pattern_free(&ls->pat);
     free(ls->work);
     ls->work = NULL;
@@ -80,30 +87,75 @@ void sp_linsys_destroy(sp_linsys **pls)
 int sp_linsys_setup(sprout_ctx *ctx, sp_linsys *ls, const sprout_mesh *m, int bs, int *rebuilt)
 {
     *rebuilt = 0;
-    if (!ls->A || ls->mesh_serial != m->serial || ls->topo_version != m->topo_version ||
+    if (!ls->vals || ls->mesh_serial != m->serial || ls->topo_version != m->topo_version ||
         ls->bs != bs) {
         drop_symbolic(ls);
         int rc = sp_pattern_build(ctx, m, bs, &ls->pat);
         if (rc)
             return rc;
-        ls->A = cholmod_allocate_sparse((size_t)ls->pat.n, (size_t)ls->pat.n,
-                                        (size_t)ls->pat.nnz, 1, 1, 1, CHOLMOD_REAL, &ls->c);
-        ls->work = malloc(5 * (size_t)ls->pat.n * sizeof *ls->work);
-        ls->B = cholmod_allocate_dense((size_t)ls->pat.n, 1, (size_t)ls->pat.n, CHOLMOD_REAL, &ls->c);
-        if (!ls->A || !ls->work || !ls->B) {
+        size_t nval = sp_pattern_nvalues(&ls->pat);
+        ls->vals = malloc((nval ? nval : 1) * sizeof *ls->vals);
+        ls->work = malloc(5 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work);
+        if (!ls->vals || !ls->work) {
             drop_symbolic(ls);
             return sp_error(ctx, SPROUT_ENOMEM, "out of memory allocating the %d x %d matrix",
                             ls->pat.n, ls->pat.n);
         }
-        memcpy(ls->A->p, ls->pat.colptr, ((size_t)ls->pat.n + 1) * sizeof(int));
-        memcpy(ls->A->i, ls->pat.rowind, (size_t)ls->pat.nnz * sizeof(int));
         ls->mesh_serial = m->serial;
         ls->topo_version = m->topo_version;
         ls->bs = bs;
         *rebuilt = 1;
     }
-    memset(ls->A->x, 0, (size_t)ls->pat.nnz * sizeof(double));
+    size_t nval = sp_pattern_nvalues(&ls->pat);
+    double *v = ls->vals;
+    SP_PRAGMA(omp parallel for schedule(static) if (nval >= SP_PAR_MIN))
+    for (size_t i = 0; i < nval; i++)
+        v[i] = 0;
     return SPROUT_OK;
+}
+
+/* The upper triangle in CHOLMOD's CSC form, and the map from its entries
+ * to the block values: column bs*v+k holds rows bs*u+r of the blocks (v, u)
+ * with u <= v (entry (k, r) of block (v, u), by symmetry), ascending. */
+static int build_csc(sp_linsys *ls)
+{
+    const sp_pattern *p = &ls->pat;
+    int bs = p->bs, n = p->n;
+    long long nnz = 0;
+    for (int v = 0; v < p->nv; v++)
+        for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
+            int u = p->ci[q];
+            if (u < v)
+                nnz += (long long)bs * bs;
+            else if (u == v)
+                nnz += (long long)bs * (bs + 1) / 2;
+        }
+    ls->A = cholmod_allocate_sparse((size_t)n, (size_t)n, (size_t)nnz, 1, 1, 1, CHOLMOD_REAL,
+                                    &ls->c);
+    ls->csc_map = malloc((size_t)(nnz > 0 ? nnz : 1) * sizeof *ls->csc_map);
+    if (!ls->A || !ls->csc_map) {
+        if (ls->A)
+            cholmod_free_sparse(&ls->A, &ls->c);
+        free(ls->csc_map);
+        ls->csc_map = NULL;
+        return -1;
+    }
+    int *cp = ls->A->p, *ri = ls->A->i, pos = 0;
+    for (int v = 0; v < p->nv; v++)
+        for (int k = 0; k < bs; k++) {
+            cp[bs * v + k] = pos;
+            for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
+                int u = p->ci[q];
+                if (u > v)
+                    break;
+                for (int r = 0; r < bs && (u < v || r <= k); r++) {
+                    ri[pos] = bs * u + r;
+                    ls->csc_map[pos++] = q * bs * bs + k * bs + r;
+                }
+            }
+        }
+    cp[n] = pos;
+    return 0;
 }
 
 const sp_pattern *sp_linsys_pattern(const sp_linsys *ls) { return &ls->pat; }
@@ -113,8 +165,8 @@ size_t sp_linsys_bytes(const sp_linsys *ls)
     /* the matrix (values, row indices, column pointers) and the
      * preconditioner: CHOLMOD's peak use since start (factor and
      * workspace), or the AMG hierarchy */
-    size_t b = (size_t)ls->pat.nnz * (sizeof(double) + sizeof(int)) +
-               ((size_t)ls->pat.n + 1) * sizeof(int);
+    size_t b = sp_pattern_nvalues(&ls->pat) * sizeof(double) +
+               (size_t)ls->pat.nnzb * sizeof(int) + ((size_t)ls->pat.nv + 1) * sizeof(int);
     if (ls->use_amg && ls->amg) {
         sp_amg_stats st;
         sp_amg_get_stats(ls->amg, &st);
@@ -124,11 +176,17 @@ size_t sp_linsys_bytes(const sp_linsys *ls)
     }
     return b;
 }
-double *sp_linsys_values(sp_linsys *ls) { return ls->A ? ls->A->x : NULL; }
+double *sp_linsys_values(sp_linsys *ls) { return ls->vals; }
 
 int sp_linsys_factor(sprout_ctx *ctx, sp_linsys *ls, int *analysed)
 {
     *analysed = 0;
+    if (!ls->A && build_csc(ls))
+        return sp_error(ctx, SPROUT_ENOMEM, "out of memory for the %d x %d factorization",
+                        ls->pat.n, ls->pat.n);
+    double *ax = ls->A->x;
+    for (size_t q = 0, nz = (size_t)((int *)ls->A->p)[ls->pat.n]; q < nz; q++)
+        ax[q] = ls->vals[ls->csc_map[q]];
     if (!ls->analysed) {
         ls->L = cholmod_analyze(ls->A, &ls->c);
         if (!ls->L || ls->c.status < CHOLMOD_OK)
@@ -152,22 +210,6 @@ int sp_linsys_factor(sprout_ctx *ctx, sp_linsys *ls, int *analysed)
     return SPROUT_OK;
 }
 
-static double norm2(const double *v, int n)
-{
-    double s = 0;
-    for (int i = 0; i < n; i++)
-        s += v[i] * v[i];
-    return sqrt(s);
-}
-
-static double dot(const double *a, const double *b, int n)
-{
-    double s = 0;
-    for (int i = 0; i < n; i++)
-        s += a[i] * b[i];
-    return s;
-}
-
 /* z = L^-T L^-1 r with the (possibly stale) factor, or one AMG V-cycle */
 static int precond(sprout_ctx *ctx, sp_linsys *ls, const double *r, double *z)
 {
@@ -176,6 +218,9 @@ static int precond(sprout_ctx *ctx, sp_linsys *ls, const double *r, double *z)
         sp_amg_apply(ls->amg, r, z);
         return SPROUT_OK;
     }
+    if (!ls->B &&
+        !(ls->B = cholmod_allocate_dense((size_t)n, 1, (size_t)n, CHOLMOD_REAL, &ls->c)))
+        return sp_error(ctx, SPROUT_ENOMEM, "out of memory in the solve");
     memcpy(ls->B->x, r, (size_t)n * sizeof *r);
     if (!cholmod_solve2(CHOLMOD_A, ls->L, ls->B, NULL, &ls->X, NULL, &ls->Y, &ls->E, &ls->c) ||
         ls->c.status != CHOLMOD_OK)
@@ -192,10 +237,10 @@ static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, doubl
 {
     int n = ls->pat.n;
     double *r = ls->work, *z = r + n, *p = z + n, *q = p + n;
-    sp_pattern_symv(&ls->pat, ls->A->x, x, q);
+    sp_pattern_spmv(&ls->pat, ls->vals, x, q);
     for (int i = 0; i < n; i++)
         r[i] = b[i] - q[i];
-    double res = norm2(r, n) / bn;
+    double res = sqrt(sp_par_dot(r, r, n)) / bn;
     *its = 0;
     *rc = SPROUT_OK;
     if (res <= tol) {
@@ -205,20 +250,15 @@ static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, doubl
     if ((*rc = precond(ctx, ls, r, z)))
         return 1;
     memcpy(p, z, (size_t)n * sizeof *p);
-    double rz = dot(r, z, n);
+    double rz = sp_par_dot(r, z, n);
     for (int it = 1; it <= maxit; it++) {
-        sp_pattern_symv(&ls->pat, ls->A->x, p, q);
-        double pq = dot(p, q, n);
+        sp_pattern_spmv(&ls->pat, ls->vals, p, q);
+        double pq = sp_par_dot(p, q, n);
         if (!(pq > 0)) {
             *rc = sp_error(ctx, SPROUT_ESOLVE, "conjugate gradients broke down (p.Ap = %g)", pq);
             return 1;
         }
-        double alpha = rz / pq;
-        for (int i = 0; i < n; i++) {
-            x[i] += alpha * p[i];
-            r[i] -= alpha * q[i];
-        }
-        res = norm2(r, n) / bn;
+        res = sqrt(sp_par_cg_update(x, r, p, q, rz / pq, n)) / bn;
         *its = it;
         if (!(res == res)) {
             *rc = sp_error(ctx, SPROUT_ESOLVE, "solve produced non-finite values");
@@ -228,16 +268,15 @@ static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, doubl
             break;
         if ((*rc = precond(ctx, ls, r, z)))
             return 1;
-        double rz1 = dot(r, z, n);
-        for (int i = 0; i < n; i++)
-            p[i] = z[i] + rz1 / rz * p[i];
+        double rz1 = sp_par_dot(r, z, n);
+        sp_par_xpby(z, rz1 / rz, p, n);
         rz = rz1;
     }
     /* the true residual, not the recurrence */
-    sp_pattern_symv(&ls->pat, ls->A->x, x, q);
+    sp_pattern_spmv(&ls->pat, ls->vals, x, q);
     for (int i = 0; i < n; i++)
         r[i] = b[i] - q[i];
-    *relres = norm2(r, n) / bn;
+    *relres = sqrt(sp_par_dot(r, r, n)) / bn;
     return *relres <= tol ? 0 : 1;
 }
 
@@ -249,7 +288,7 @@ static int renew(sprout_ctx *ctx, sp_linsys *ls, const sp_solve_opts *o, sp_solv
     int rc, analysed = 0;
     if (o->use_amg) {
         sp_amg_destroy(&ls->amg);
-        if ((rc = sp_amg_setup(ctx, &ls->pat, ls->A->x, o->coords, o->pinned, &ls->amg)))
+        if ((rc = sp_amg_setup(ctx, &ls->pat, ls->vals, o->coords, o->pinned, &ls->amg)))
             return rc;
         ls->factor_valid = 1;
         ls->refactor_next = 0;
@@ -267,7 +306,7 @@ int sp_linsys_solve(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x,
                     const sp_solve_opts *o, sp_solve_info *info)
 {
     int n = ls->pat.n, rc;
-    double bn = norm2(b, n);
+    double bn = sqrt(sp_par_dot(b, b, n));
     memset(info, 0, sizeof *info);
     if (bn == 0) {
         memset(x, 0, (size_t)n * sizeof *x);

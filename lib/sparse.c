@@ -1,14 +1,12 @@
 /*
- * sparse.c: the block sparsity pattern and scatter map (see sparse.h).
- * Column bs*v+k holds, in order, the bs rows of every lower-numbered
- * neighbour of v, then rows bs*v .. bs*v+k; so the entry (bs*va+i, bs*vb+k)
- * of an off-diagonal block sits at colptr[bs*vb+k] + off + i for one offset
- * `off` per vertex pair, and the diagonal block follows the same rule with
- * off = bs * (number of lower neighbours).
+ * sparse.c: the block sparsity pattern, scatter map and element colouring
+ * (see sparse.h).
  */
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "parallel.h"
 #include "sparse.h"
 
 static int cmp_int(const void *a, const void *b)
@@ -19,10 +17,78 @@ static int cmp_int(const void *a, const void *b)
 
 void sp_pattern_free(sp_pattern *p)
 {
-    free(p->colptr);
-    free(p->rowind);
+    free(p->rp);
+    free(p->ci);
+    free(p->dpos);
     free(p->offs);
+    free(p->cptr);
+    free(p->chunks);
     memset(p, 0, sizeof *p);
+}
+
+size_t sp_pattern_nvalues(const sp_pattern *p) { return (size_t)p->nnzb * p->bs * p->bs; }
+
+/* Greedy colouring of the chunks in order: a chunk takes the lowest colour
+ * that no earlier chunk sharing one of its vertices has (vertex masks of
+ * 64-colour words). */
+#define SP_COLOUR_WORDS (SP_COLOUR_SERIAL / 64)
+static int colour_chunks(const sprout_mesh *m, sp_pattern *p)
+{
+    int ne = m->ne, npe = m->type, nv = m->nv;
+    int nch = (ne + SP_CHUNK_ELEMS - 1) / SP_CHUNK_ELEMS;
+    uint64_t *mask = calloc((size_t)(nv > 0 ? nv : 1) * SP_COLOUR_WORDS, sizeof *mask);
+    int *col = malloc((size_t)(nch > 0 ? nch : 1) * sizeof *col);
+    int rc = -1;
+    p->nchunks = nch;
+    p->chunks = malloc((size_t)(nch > 0 ? nch : 1) * sizeof *p->chunks);
+    p->cptr = calloc((size_t)SP_COLOUR_WORDS * 64 + 2, sizeof *p->cptr);
+    if (!mask || !col || !p->chunks || !p->cptr)
+        goto done;
+    int ncol = 0;
+    for (int k = 0; k < nch; k++) {
+        int lo = k * SP_CHUNK_ELEMS, hi = lo + SP_CHUNK_ELEMS < ne ? lo + SP_CHUNK_ELEMS : ne;
+        uint64_t used[SP_COLOUR_WORDS] = {0};
+        for (int e = lo; e < hi; e++)
+            for (int a = 0; a < npe; a++) {
+                const uint64_t *mv = mask + (size_t)m->conn[npe * e + a] * SP_COLOUR_WORDS;
+                for (int w = 0; w < SP_COLOUR_WORDS; w++)
+                    used[w] |= mv[w];
+            }
+        int c = -1;
+        for (int w = 0; w < SP_COLOUR_WORDS && c < 0; w++)
+            if (~used[w])
+                c = 64 * w + __builtin_ctzll(~used[w]);
+        if (c < 0) {
+            /* out of colours: the last colour, SP_COLOUR_WORDS * 64, holds
+             * every such chunk and is assembled serially */
+            c = SP_COLOUR_WORDS * 64;
+        } else {
+            for (int e = lo; e < hi; e++)
+                for (int a = 0; a < npe; a++)
+                    mask[(size_t)m->conn[npe * e + a] * SP_COLOUR_WORDS + c / 64] |=
+                        (uint64_t)1 << (c % 64);
+        }
+        col[k] = c;
+        ncol = c + 1 > ncol ? c + 1 : ncol;
+    }
+    /* counting sort of the chunks by colour */
+    for (int k = 0; k < nch; k++)
+        p->cptr[col[k] + 1]++;
+    for (int c = 0; c < ncol; c++)
+        p->cptr[c + 1] += p->cptr[c];
+    int *fill = malloc((size_t)(ncol > 0 ? ncol : 1) * sizeof *fill);
+    if (!fill)
+        goto done;
+    memcpy(fill, p->cptr, (size_t)ncol * sizeof *fill);
+    for (int k = 0; k < nch; k++)
+        p->chunks[fill[col[k]]++] = k;
+    free(fill);
+    p->ncolours = ncol;
+    rc = 0;
+done:
+    free(mask);
+    free(col);
+    return rc;
 }
 
 int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *p)
@@ -35,81 +101,77 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
     p->n = bs * nv;
     p->npe = npe;
     p->ne = ne;
-    /* lower neighbours of each vertex, as CSR: count, fill, sort, unique */
+    /* neighbours of each vertex (itself included), as CSR: count, fill,
+     * sort, unique */
     int *cnt = calloc((size_t)nv + 1, sizeof *cnt);
-    int *start = NULL, *nb = NULL, *nlow = NULL;
+    int *start = NULL, *nb = NULL;
     if (!cnt)
         goto oom;
     for (int e = 0; e < ne; e++)
         for (int a = 0; a < npe; a++)
-            for (int b = 0; b < npe; b++)
-                if (m->conn[npe * e + a] < m->conn[npe * e + b])
-                    cnt[m->conn[npe * e + b]]++;
+            cnt[m->conn[npe * e + a]] += npe;
     start = malloc(((size_t)nv + 1) * sizeof *start);
     if (!start)
         goto oom;
     start[0] = 0;
-    for (int v = 0; v < nv; v++)
+    for (int v = 0; v < nv; v++) {
+        if ((long long)start[v] + cnt[v] > 2000000000LL) {
+            rc = sp_error(ctx, SPROUT_ENOMEM, "matrix too large (mesh of %d elements)", ne);
+            goto done;
+        }
         start[v + 1] = start[v] + cnt[v];
+    }
     nb = malloc((size_t)(start[nv] > 0 ? start[nv] : 1) * sizeof *nb);
-    nlow = calloc((size_t)nv, sizeof *nlow);
-    if (!nb || !nlow)
+    p->rp = malloc(((size_t)nv + 1) * sizeof *p->rp);
+    p->dpos = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *p->dpos);
+    if (!nb || !p->rp || !p->dpos)
         goto oom;
     memset(cnt, 0, (size_t)nv * sizeof *cnt);
     for (int e = 0; e < ne; e++)
-        for (int a = 0; a < npe; a++)
-            for (int b = 0; b < npe; b++) {
-                int va = m->conn[npe * e + a], vb = m->conn[npe * e + b];
-                if (va < vb)
-                    nb[start[vb] + cnt[vb]++] = va;
-            }
+        for (int a = 0; a < npe; a++) {
+            int va = m->conn[npe * e + a];
+            for (int b = 0; b < npe; b++)
+                nb[start[va] + cnt[va]++] = m->conn[npe * e + b];
+        }
+    long long nnzb = 0;
+    p->rp[0] = 0;
     for (int v = 0; v < nv; v++) {
         int *l = nb + start[v], n = cnt[v], k = 0;
         qsort(l, (size_t)n, sizeof *l, cmp_int);
         for (int i = 0; i < n; i++)
             if (k == 0 || l[i] != l[k - 1])
                 l[k++] = l[i];
-        nlow[v] = k;
+        cnt[v] = k;
+        nnzb += k;
+        p->rp[v + 1] = (int)nnzb;
     }
-    long long nnz = 0;
-    for (int v = 0; v < nv; v++)
-        nnz += (long long)bs * bs * nlow[v] + bs * (bs + 1) / 2;
-    if (nnz > 2000000000LL) {
-        rc = sp_error(ctx, SPROUT_ENOMEM, "matrix too large (%lld nonzeros)", nnz);
+    if (nnzb * bs * bs > 2000000000LL) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "matrix too large (%lld nonzeros)", nnzb * bs * bs);
         goto done;
     }
-    p->nnz = (int)nnz;
-    p->colptr = malloc(((size_t)p->n + 1) * sizeof *p->colptr);
-    p->rowind = malloc((size_t)p->nnz * sizeof *p->rowind);
-    p->offs = malloc((size_t)ne * npe * npe * sizeof *p->offs);
-    if (!p->colptr || !p->rowind || !p->offs)
+    p->nnzb = (int)nnzb;
+    p->ci = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *p->ci);
+    p->offs = malloc((size_t)(ne > 0 ? ne : 1) * npe * npe * sizeof *p->offs);
+    if (!p->ci || !p->offs)
         goto oom;
-    int pos = 0;
-    for (int v = 0; v < nv; v++)
-        for (int k = 0; k < bs; k++) {
-            p->colptr[bs * v + k] = pos;
-            for (int i = 0; i < nlow[v]; i++)
-                for (int r = 0; r < bs; r++)
-                    p->rowind[pos++] = bs * nb[start[v] + i] + r;
-            for (int r = 0; r <= k; r++)
-                p->rowind[pos++] = bs * v + r;
-        }
-    p->colptr[p->n] = pos;
+    for (int v = 0; v < nv; v++) {
+        memcpy(p->ci + p->rp[v], nb + start[v], (size_t)cnt[v] * sizeof *p->ci);
+        int *hit = bsearch(&v, p->ci + p->rp[v], (size_t)cnt[v], sizeof(int), cmp_int);
+        p->dpos[v] = hit ? (int)(hit - p->ci) : -1;
+    }
     for (int e = 0; e < ne; e++)
-        for (int a = 0; a < npe; a++)
+        for (int a = 0; a < npe; a++) {
+            int va = m->conn[npe * e + a];
+            const int *row = p->ci + p->rp[va];
             for (int b = 0; b < npe; b++) {
-                int va = m->conn[npe * e + a], vb = m->conn[npe * e + b];
-                int *o = &p->offs[(e * npe + a) * npe + b];
-                if (va > vb) {
-                    *o = -1;
-                } else if (va == vb) {
-                    *o = bs * nlow[vb];
-                } else {
-                    int *l = nb + start[vb];
-                    int *hit = bsearch(&va, l, (size_t)nlow[vb], sizeof *l, cmp_int);
-                    *o = bs * (int)(hit - l);
-                }
+                int vb = m->conn[npe * e + b];
+                int *hit = bsearch(&vb, row, (size_t)(p->rp[va + 1] - p->rp[va]), sizeof(int),
+                                   cmp_int);
+                p->offs[(e * npe + a) * npe + b] = (int)(hit - p->ci);
             }
+        }
+    if (colour_chunks(m, p))
+        goto oom;
     goto done;
 oom:
     rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory building the sparsity pattern");
@@ -117,51 +179,118 @@ done:
     free(cnt);
     free(start);
     free(nb);
-    free(nlow);
     if (rc)
         sp_pattern_free(p);
     return rc;
 }
 
-void sp_pattern_add(const sp_pattern *p, const int *conn, int e, const double *Ke,
-                    double *values, const unsigned char *skip)
+int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud)
 {
-    int npe = p->npe, bs = p->bs, nd = npe * bs;
-    const int *ce = &conn[npe * e];
+    int bad = p->ne;
+    SP_PRAGMA(omp parallel if (p->ne >= SP_PAR_MIN))
+    for (int c = 0; c < p->ncolours; c++) {
+        /* the overflow colour is one work item: its chunks in order */
+        int serial = c == SP_COLOUR_SERIAL;
+        int nitems = serial ? 1 : p->cptr[c + 1] - p->cptr[c];
+        SP_PRAGMA(omp for schedule(static))
+        for (int it = 0; it < nitems; it++) {
+            int k0 = serial ? p->cptr[c] : p->cptr[c] + it, k1 = serial ? p->cptr[c + 1] : k0 + 1;
+            for (int kk = k0; kk < k1; kk++) {
+                int lo, hi;
+                sp_chunk_range(p, p->chunks[kk], &lo, &hi);
+                for (int e = lo; e < hi; e++)
+                    if (fn(ud, e)) {
+                        SP_PRAGMA(omp critical(sp_foreach_bad))
+                        bad = e < bad ? e : bad;
+                    }
+            }
+        }
+    }
+    return bad < p->ne ? bad : -1;
+}
+
+void sp_pattern_add(const sp_pattern *p, int e, const double *Ke, double *values,
+                    const unsigned char *skip)
+{
+    int npe = p->npe, bs = p->bs, nd = npe * bs, bb = bs * bs;
     const int *offs = &p->offs[e * npe * npe];
+    /* the element's dofs (-1: skipped); offs[a][a] is the diagonal block
+     * of row conn[a], so its block column is that vertex */
+    int dof[8 * 8], any = 0;
+    for (int a = 0; a < npe; a++) {
+        int v = p->ci[offs[a * npe + a]];
+        for (int i = 0; i < bs; i++) {
+            int d = bs * v + i, sk = skip && skip[d];
+            dof[a * bs + i] = sk ? -1 : d;
+            any |= sk;
+        }
+    }
+    if (!any && bs == 3) {
+        for (int a = 0; a < npe; a++)
+            for (int b = 0; b < npe; b++) {
+                double *blk = values + (size_t)offs[a * npe + b] * 9;
+                const double *k0 = Ke + (3 * a) * nd + 3 * b;
+                for (int i = 0; i < 3; i++)
+                    for (int k = 0; k < 3; k++)
+                        blk[3 * i + k] += k0[i * nd + k];
+            }
+        return;
+    }
     for (int a = 0; a < npe; a++)
         for (int b = 0; b < npe; b++) {
-            int o = offs[a * npe + b];
-            if (o < 0)
-                continue;
-            int va = ce[a], vb = ce[b];
-            for (int k = 0; k < bs; k++) {
-                int col = bs * vb + k;
-                if (skip && skip[col])
+            double *blk = values + (size_t)offs[a * npe + b] * bb;
+            for (int i = 0; i < bs; i++) {
+                if (dof[a * bs + i] < 0)
                     continue;
-                double *colv = values + p->colptr[col] + o;
-                int imax = va == vb ? k : bs - 1;
-                for (int i = 0; i <= imax; i++) {
-                    if (skip && skip[bs * va + i])
-                        continue;
-                    colv[i] += Ke[(a * bs + i) * nd + b * bs + k];
-                }
+                for (int k = 0; k < bs; k++)
+                    if (dof[b * bs + k] >= 0)
+                        blk[bs * i + k] += Ke[(a * bs + i) * nd + b * bs + k];
             }
         }
 }
 
-void sp_pattern_symv(const sp_pattern *p, const double *values, const double *x, double *y)
+double *sp_pattern_diag(const sp_pattern *p, double *values, int d)
 {
-    memset(y, 0, (size_t)p->n * sizeof *y);
-    for (int j = 0; j < p->n; j++) {
-        double s = 0, xj = x[j];
-        for (int q = p->colptr[j]; q < p->colptr[j + 1]; q++) {
-            int i = p->rowind[q];
-            double v = values[q];
-            s += v * x[i];
-            if (i != j)
-                y[i] += v * xj;
+    int v = d / p->bs, i = d % p->bs;
+    return values + (size_t)p->dpos[v] * p->bs * p->bs + (size_t)i * p->bs + i;
+}
+
+void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y)
+{
+    int nv = p->nv;
+    if (p->bs == 3) {
+        SP_PAR_FOR(nv)
+        for (int v = 0; v < nv; v++) {
+            double s0 = 0, s1 = 0, s2 = 0;
+            for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
+                const double *b = values + (size_t)q * 9, *xj = x + 3 * (size_t)p->ci[q];
+                s0 += b[0] * xj[0] + b[1] * xj[1] + b[2] * xj[2];
+                s1 += b[3] * xj[0] + b[4] * xj[1] + b[5] * xj[2];
+                s2 += b[6] * xj[0] + b[7] * xj[1] + b[8] * xj[2];
+            }
+            y[3 * v] = s0, y[3 * v + 1] = s1, y[3 * v + 2] = s2;
         }
-        y[j] += s;
+    } else if (p->bs == 1) {
+        SP_PAR_FOR(nv)
+        for (int v = 0; v < nv; v++) {
+            double s = 0;
+            for (int q = p->rp[v]; q < p->rp[v + 1]; q++)
+                s += values[q] * x[p->ci[q]];
+            y[v] = s;
+        }
+    } else {
+        int bs = p->bs;
+        SP_PAR_FOR(nv)
+        for (int v = 0; v < nv; v++) {
+            double s[8] = {0};
+            for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
+                const double *b = values + (size_t)q * bs * bs, *xj = x + (size_t)bs * p->ci[q];
+                for (int i = 0; i < bs; i++)
+                    for (int k = 0; k < bs; k++)
+                        s[i] += b[i * bs + k] * xj[k];
+            }
+            for (int i = 0; i < bs; i++)
+                y[(size_t)bs * v + i] = s[i];
+        }
     }
 }

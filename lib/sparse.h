@@ -1,32 +1,68 @@
 /*
  * sparse.h: symbolic assembly. The sparsity pattern of a vertex-block
- * matrix (block size bs: 3 for elasticity, 1 for diffusion) in CHOLMOD's
- * upper-triangular compressed-column form, and the element -> matrix
- * scatter map. Built once per mesh topology (STYLE: symbolic separate from
- * numeric); numeric assembly only adds element matrices into values.
+ * matrix (block size bs: 3 for elasticity, 1 for diffusion) in full block
+ * compressed-row form (BSR: every nonzero bs x bs block stored, both
+ * triangles, row-major within the block, block columns sorted in each
+ * row), the element -> block scatter map, and a colouring of chunks of
+ * consecutive elements (no two chunks of one colour share a vertex) so
+ * that assembly can run in parallel, keep the mesh order's locality, and
+ * still add every entry's contributions in the same order.
+ * Built once per mesh topology (STYLE: symbolic separate from numeric);
+ * numeric assembly only adds element matrices into values.
  */
 #ifndef SPROUT_SPARSE_H
 #define SPROUT_SPARSE_H
 
+#include <stddef.h>
+
 #include "internal.h"
 
 typedef struct sp_pattern {
-    int nv, bs, n, nnz, npe, ne;
-    int *colptr;   /* n + 1 */
-    int *rowind;   /* nnz, sorted within each column */
-    int *offs;     /* ne * npe * npe: offset of block (min(va,vb), max) in
-                      column bs*max, relative to that column's start;
-                      -1 where va > vb */
+    int nv, bs, n, npe, ne;
+    int nnzb;       /* blocks stored */
+    int *rp;        /* nv + 1 block-row pointers */
+    int *ci;        /* nnzb block columns, sorted within each row */
+    int *dpos;      /* nv: index of the diagonal block of each row */
+    int *offs;      /* ne * npe * npe: block index of (conn[a], conn[b]) */
+    /* elements in chunks of SP_CHUNK_ELEMS consecutive ones, the chunks
+     * coloured so that no two of a colour share a vertex: chunks of one
+     * colour may be assembled concurrently, each in element order */
+    int nchunks, ncolours;
+    int *cptr;      /* ncolours + 1 pointers into chunks */
+    int *chunks;    /* chunk numbers, colour by colour, ascending in one */
 } sp_pattern;
+#define SP_CHUNK_ELEMS 128
+/* chunks left over when the colours run out share this last colour and
+ * are assembled in order on one thread */
+#define SP_COLOUR_SERIAL 512
+/* the elements [*lo, *hi) of chunk k */
+static inline void sp_chunk_range(const sp_pattern *p, int k, int *lo, int *hi)
+{
+    *lo = k * SP_CHUNK_ELEMS;
+    *hi = *lo + SP_CHUNK_ELEMS < p->ne ? *lo + SP_CHUNK_ELEMS : p->ne;
+}
+
+/* Element callback of sp_pattern_foreach: nonzero when element e fails. */
+typedef int (*sp_element_fn)(void *ud, int e);
+/* fn(ud, e) for every element, in parallel colour by colour (chunks of a
+ * colour concurrently, each chunk in element order), so that fn may add
+ * into rows of its element's vertices. Returns the lowest failing element,
+ * or -1. */
+int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud);
 
 int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *p);
 void sp_pattern_free(sp_pattern *p);
+/* number of doubles of a values array: nnzb * bs * bs */
+size_t sp_pattern_nvalues(const sp_pattern *p);
 /* values += the element matrix Ke (nd x nd row-major, nd = npe*bs, local
  * dof a*bs+i) of element e; rows/columns of dofs with skip[dof] set are
- * left out (skip may be NULL). */
-void sp_pattern_add(const sp_pattern *p, const int *conn, int e, const double *Ke,
-                    double *values, const unsigned char *skip);
-/* y = A x for the symmetric matrix stored as the upper triangle. */
-void sp_pattern_symv(const sp_pattern *p, const double *values, const double *x, double *y);
+ * left out (skip may be NULL). Elements of one colour may be added
+ * concurrently. */
+void sp_pattern_add(const sp_pattern *p, int e, const double *Ke, double *values,
+                    const unsigned char *skip);
+/* the diagonal entry of dof d */
+double *sp_pattern_diag(const sp_pattern *p, double *values, int d);
+/* y = A x (parallel over rows) */
+void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y);
 
 #endif

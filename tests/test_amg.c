@@ -38,7 +38,7 @@ static double urand(void)
 static void assemble(const sprout_mesh *m, const sp_pattern *p, double *vals,
                      const unsigned char *pin, double nu, double contrast)
 {
-    memset(vals, 0, (size_t)p->nnz * sizeof *vals);
+    memset(vals, 0, sp_pattern_nvalues(p) * sizeof *vals);
     double Ke[12 * 12];
     for (int e = 0; e < m->ne; e++) {
         sp_elem_eval ev;
@@ -56,11 +56,11 @@ static void assemble(const sprout_mesh *m, const sp_pattern *p, double *vals,
         static const double zero_strain[9 * SP_MAXQ];
         double fe[18];
         sp_elastic_element(&ev, E, nu, zero_strain, Ke, fe);
-        sp_pattern_add(p, m->conn, e, Ke, vals, pin);
+        sp_pattern_add(p, e, Ke, vals, pin);
     }
     for (int d = 0; d < p->n; d++)
         if (pin[d])
-            vals[p->colptr[d + 1] - 1] = 1.0;
+            *sp_pattern_diag(p, vals, d) = 1.0;
 }
 
 typedef struct problem {
@@ -76,7 +76,7 @@ static void problem_make(sprout_ctx *ctx, problem *pr, int res, double nu, doubl
     CHECK_OK(ctx, sprout_mesh_sphere(ctx, 1.0, res, &pr->m));
     CHECK_OK(ctx, sp_pattern_build(ctx, pr->m, 3, &pr->p));
     pr->n = pr->p.n;
-    pr->vals = malloc((size_t)pr->p.nnz * sizeof *pr->vals);
+    pr->vals = malloc(sp_pattern_nvalues(&pr->p) * sizeof *pr->vals);
     pr->pin = calloc((size_t)pr->n, 1);
     sp_elastic_auto_pins(pr->m, pr->pin); /* the engine's own pins */
     assemble(pr->m, &pr->p, pr->vals, pr->pin, nu, contrast);
@@ -103,13 +103,13 @@ static void make_rhs(const problem *pr, double *xt, double *b)
 {
     for (int i = 0; i < pr->n; i++)
         xt[i] = pr->pin[i] ? 0 : urand() - 0.5;
-    sp_pattern_symv(&pr->p, pr->vals, xt, b);
+    sp_pattern_spmv(&pr->p, pr->vals, xt, b);
 }
 
 static double true_relres(const problem *pr, const double *b, const double *x)
 {
     double *q = malloc((size_t)pr->n * sizeof *q);
-    sp_pattern_symv(&pr->p, pr->vals, x, q);
+    sp_pattern_spmv(&pr->p, pr->vals, x, q);
     double s = 0;
     for (int i = 0; i < pr->n; i++)
         s += (b[i] - q[i]) * (b[i] - q[i]);
@@ -117,7 +117,7 @@ static double true_relres(const problem *pr, const double *b, const double *x)
     return sqrt(s / dot(b, b, pr->n));
 }
 
-/* diagonally (Jacobi) preconditioned CG with sp_pattern_symv: the
+/* diagonally (Jacobi) preconditioned CG with sp_pattern_spmv: the
  * factor-free baseline */
 static int jacobi_cg(const problem *pr, const double *b, double *x, double tol, int maxit)
 {
@@ -125,7 +125,7 @@ static int jacobi_cg(const problem *pr, const double *b, double *x, double tol, 
     double *r = malloc(4 * (size_t)n * sizeof *r), *z = r + n, *p = z + n, *q = p + n;
     double *dinv = malloc((size_t)n * sizeof *dinv);
     for (int d = 0; d < n; d++)
-        dinv[d] = 1 / pr->vals[pr->p.colptr[d + 1] - 1];
+        dinv[d] = 1 / *sp_pattern_diag(&pr->p, pr->vals, d);
     memset(x, 0, (size_t)n * sizeof *x);
     memcpy(r, b, (size_t)n * sizeof *r);
     double bn = sqrt(dot(b, b, n));
@@ -135,7 +135,7 @@ static int jacobi_cg(const problem *pr, const double *b, double *x, double tol, 
     double rz = dot(r, z, n);
     int it;
     for (it = 1; it <= maxit; it++) {
-        sp_pattern_symv(&pr->p, pr->vals, p, q);
+        sp_pattern_spmv(&pr->p, pr->vals, p, q);
         double alpha = rz / dot(p, q, n);
         for (int i = 0; i < n; i++)
             x[i] += alpha * p[i], r[i] -= alpha * q[i];
@@ -209,14 +209,14 @@ static int solve_case(sprout_ctx *ctx, int res, double nu, double contrast, cons
 }
 
 
-/* CG on the problem's own matrix (sp_pattern_symv, as lib/solver.c does)
+/* CG on the problem's own matrix (sp_pattern_spmv, as lib/solver.c does)
  * preconditioned by a V-cycle that may come from other values */
 static int pcg_ext(const problem *pr, const sp_amg *amg, const double *b, double *x, double tol,
                    int maxit)
 {
     int n = pr->n;
     double *r = malloc(4 * (size_t)n * sizeof *r), *z = r + n, *p = z + n, *q = p + n;
-    sp_pattern_symv(&pr->p, pr->vals, x, q);
+    sp_pattern_spmv(&pr->p, pr->vals, x, q);
     for (int i = 0; i < n; i++)
         r[i] = b[i] - q[i];
     double bn = sqrt(dot(b, b, n));
@@ -225,7 +225,7 @@ static int pcg_ext(const problem *pr, const sp_amg *amg, const double *b, double
     double rz = dot(r, z, n);
     int it;
     for (it = 1; it <= maxit; it++) {
-        sp_pattern_symv(&pr->p, pr->vals, p, q);
+        sp_pattern_spmv(&pr->p, pr->vals, p, q);
         double alpha = rz / dot(p, q, n);
         for (int i = 0; i < n; i++)
             x[i] += alpha * p[i], r[i] -= alpha * q[i];
@@ -343,8 +343,8 @@ static void test_symmetry(sprout_ctx *ctx)
     CHECK_MSG(fabs(a - b) <= 1e-10 * scale, "y.Mx %.17g x.My %.17g", a, b);
     /* positive definite: x.Mx > 0 */
     CHECK(dot(x, Mx, n) > 0 && dot(y, My, n) > 0);
-    /* the fine matrix copy matches sp_pattern_symv */
-    sp_pattern_symv(&pr.p, pr.vals, x, Mx);
+    /* the fine matrix copy matches sp_pattern_spmv */
+    sp_pattern_spmv(&pr.p, pr.vals, x, Mx);
     sp_amg_matvec(amg, x, My);
     double e = 0;
     for (int i = 0; i < n; i++)
@@ -422,7 +422,7 @@ static void test_scalar(sprout_ctx *ctx)
     CHECK_OK(ctx, sprout_mesh_sphere(ctx, 1.0, 8, &m));
     sp_pattern p;
     CHECK_OK(ctx, sp_pattern_build(ctx, m, 1, &p));
-    double *vals = calloc((size_t)p.nnz, sizeof *vals);
+    double *vals = calloc(sp_pattern_nvalues(&p), sizeof *vals);
     for (int e = 0; e < m->ne; e++) {
         sp_elem_eval ev;
         sp_element_eval(m, m->x, e, &ev);
@@ -433,7 +433,7 @@ static void test_scalar(sprout_ctx *ctx)
                                            ev.dN[0][a][1] * ev.dN[0][c][1] +
                                            ev.dN[0][a][2] * ev.dN[0][c][2]) +
                                 (a == c ? 0.1 : 0.05) * ev.w[0] / 5; /* + mass */
-        sp_pattern_add(&p, m->conn, e, Ke, vals, NULL);
+        sp_pattern_add(&p, e, Ke, vals, NULL);
     }
     int n = p.n;
     double *b = malloc((size_t)n * sizeof *b), *x = calloc((size_t)n, sizeof *x);
@@ -489,11 +489,11 @@ static void bench(sprout_ctx *ctx, int nres, const int *res, int cholmod, const 
             sp_amg_matvec(amg, b, z);
         double t6 = sp_now();
         for (int r = 0; r < 5; r++)
-            sp_pattern_symv(&pr.p, pr.vals, b, z);
+            sp_pattern_spmv(&pr.p, pr.vals, b, z);
         double t7 = sp_now();
-        printf("res %d: %d vertices, %d dofs, %zu nnz (upper): assembly %.2f s; AMG setup %.2f s, "
-               "%d iterations, solve %.2f s (V-cycle %.1f ms, matvec %.1f ms, sp_pattern_symv %.1f ms), relres %.1e\n",
-               res[k], pr.m->nv, n, (size_t)pr.p.nnz, t1 - t0, t2 - t1, its, t3 - t2,
+        printf("res %d: %d vertices, %d dofs, %zu values (full): assembly %.2f s; AMG setup %.2f s, "
+               "%d iterations, solve %.2f s (V-cycle %.1f ms, matvec %.1f ms, sp_pattern_spmv %.1f ms), relres %.1e\n",
+               res[k], pr.m->nv, n, sp_pattern_nvalues(&pr.p), t1 - t0, t2 - t1, its, t3 - t2,
                (t5 - t4) / 5 * 1e3, (t6 - t5) / 5 * 1e3, (t7 - t6) / 5 * 1e3, true_relres(&pr, b, x));
         print_stats(amg);
         printf("    CPU seconds: setup %.2f, solve %.2f\n", u2 - u1, u3 - u2);
@@ -504,7 +504,7 @@ static void bench(sprout_ctx *ctx, int nres, const int *res, int cholmod, const 
             int rebuilt;
             CHECK_OK(ctx, sp_linsys_create(ctx, &ls));
             CHECK_OK(ctx, sp_linsys_setup(ctx, ls, pr.m, 3, &rebuilt));
-            memcpy(sp_linsys_values(ls), pr.vals, (size_t)pr.p.nnz * sizeof *pr.vals);
+            memcpy(sp_linsys_values(ls), pr.vals, sp_pattern_nvalues(&pr.p) * sizeof *pr.vals);
             sp_solve_info si;
             memset(x, 0, (size_t)n * sizeof *x);
             double c0 = sp_now(), v0 = cpu_now();
