@@ -18,10 +18,9 @@
 #include <string.h>
 
 #include "amg.h"
+#include "parallel.h"
 
 void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
-void dpotrs_(const char *uplo, const int *n, const int *nrhs, const double *a, const int *lda,
-             double *b, const int *ldb, int *info);
 
 #if defined(__GNUC__)
 #define SP_INLINE static inline __attribute__((always_inline))
@@ -35,18 +34,32 @@ typedef struct bsr {
     double *v;
 } bsr;
 
+/* The smoother's fixed partition of a level's rows: parts of at least
+ * SP_AMG_PART_ROWS rows, at most SP_AMG_PARTS of them, each swept by
+ * Gauss-Seidel with the other parts' values held from before the sweep
+ * (hybrid Gauss-Seidel). The partition depends on the matrix only, so the
+ * V-cycle is the same operator for any number of threads. */
+#define SP_AMG_PARTS 8
+#define SP_AMG_PART_ROWS 64
+
 typedef struct amg_level {
     bsr A;
     int bs, n;        /* block size, dofs = A.nr * bs */
     int *dpos;        /* position of the diagonal block in each block row */
     double *dinv;     /* nr * bs * bs inverse diagonal blocks (inert dofs: 0) */
     bsr P;            /* to the next level (empty on the coarsest) */
+    bsr R;            /* P^T, so that restriction is a row-parallel product */
+    int nparts, pstart[SP_AMG_PARTS + 1];
+    int *qs;          /* 3 per row: first entry with column >= its part's start,
+                         >= the row itself, >= its part's end */
     double *x, *b, *r;
 } amg_level;
 
 struct sp_amg {
     int nlev, n;
     amg_level lev[SP_AMG_MAXLEV];
+    int *perm;        /* level 0 row i is vertex perm[i] of the pattern */
+    double *wb, *wx;  /* n: permuted work vectors of apply and matvec */
     int nc;           /* coarsest dense size */
     double *chol;     /* nc x nc Cholesky factor (lower, column-major) */
     sp_amg_opts opt;
@@ -96,10 +109,13 @@ static int bsr_alloc(bsr *a, int nr, int nc, int br, int bc, size_t nnzb)
 
 /* ------------------------------------------------------------ kernels */
 
-/* y = A x, one block row at a time; sz are compile-time after inlining */
-SP_INLINE void spmv_k(const bsr *A, const double *x, double *y, int br, int bc)
+/* y = A x (add = 0) or y += A x (add = 1) on block rows [lo, hi); the
+ * block sizes are compile-time after inlining (the parallel loop is
+ * outside, in spmv_any, so that OpenMP's outlining keeps them constant) */
+SP_INLINE void spmv_rows(const bsr *A, const double *x, double *y, int lo, int hi, int br, int bc,
+                         int add)
 {
-    for (int I = 0; I < A->nr; I++) {
+    for (int I = lo; I < hi; I++) {
         double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
         for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
             const double *blk = A->v + (size_t)q * br * bc, *xj = x + (size_t)A->ci[q] * bc;
@@ -108,113 +124,213 @@ SP_INLINE void spmv_k(const bsr *A, const double *x, double *y, int br, int bc)
                     s[i] += blk[i * bc + k] * xj[k];
         }
         for (int i = 0; i < br; i++)
-            y[(size_t)I * br + i] = s[i];
+            y[(size_t)I * br + i] = add ? y[(size_t)I * br + i] + s[i] : s[i];
     }
 }
 
-static void spmv_gen(const bsr *A, const double *x, double *y)
+#define SP_SPMV_ROWS 256
+static void spmv_any(const bsr *A, const double *x, double *y, int add)
 {
-    int br = A->br, bc = A->bc;
-    for (int I = 0; I < A->nr; I++) {
-        double *yi = y + (size_t)I * br;
-        for (int i = 0; i < br; i++)
-            yi[i] = 0;
-        for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
-            const double *blk = A->v + (size_t)q * br * bc, *xj = x + (size_t)A->ci[q] * bc;
-            for (int i = 0; i < br; i++)
-                for (int k = 0; k < bc; k++)
-                    yi[i] += blk[i * bc + k] * xj[k];
-        }
+    int br = A->br, bc = A->bc, nchunk = (A->nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;
+    SP_PRAGMA(omp parallel for schedule(static) if (A->nr * br >= SP_PAR_MIN))
+    for (int c = 0; c < nchunk; c++) {
+        int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < A->nr ? lo + SP_SPMV_ROWS : A->nr;
+        if (br == 3 && bc == 3)
+            spmv_rows(A, x, y, lo, hi, 3, 3, add);
+        else if (br == 6 && bc == 6)
+            spmv_rows(A, x, y, lo, hi, 6, 6, add);
+        else if (br == 3 && bc == 6)
+            spmv_rows(A, x, y, lo, hi, 3, 6, add);
+        else if (br == 6 && bc == 3)
+            spmv_rows(A, x, y, lo, hi, 6, 3, add);
+        else if (br == 1 && bc == 1)
+            spmv_rows(A, x, y, lo, hi, 1, 1, add);
+        else
+            spmv_rows(A, x, y, lo, hi, br, bc, add); /* br <= 8 */
     }
 }
 
-static void bsr_spmv(const bsr *A, const double *x, double *y)
-{
-    if (A->br == 3 && A->bc == 3)
-        spmv_k(A, x, y, 3, 3);
-    else if (A->br == 6 && A->bc == 6)
-        spmv_k(A, x, y, 6, 6);
-    else if (A->br == 3 && A->bc == 6)
-        spmv_k(A, x, y, 3, 6);
-    else if (A->br == 1 && A->bc == 1)
-        spmv_k(A, x, y, 1, 1);
-    else
-        spmv_gen(A, x, y);
-}
+static void bsr_spmv(const bsr *A, const double *x, double *y) { spmv_any(A, x, y, 0); }
+static void bsr_spmv_add(const bsr *A, const double *x, double *y) { spmv_any(A, x, y, 1); }
 
-/* y += A^T x */
-static void bsr_spmv_t_add(const bsr *A, const double *x, double *y)
+/* s -= A_q x_J over the entries [q0, q1) of a row */
+SP_INLINE void row_sub(const bsr *A, int q0, int q1, const double *x, double *s, int bs)
 {
-    int br = A->br, bc = A->bc;
-    for (int I = 0; I < A->nr; I++) {
-        const double *xi = x + (size_t)I * br;
-        for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
-            const double *blk = A->v + (size_t)q * br * bc;
-            double *yj = y + (size_t)A->ci[q] * bc;
-            for (int i = 0; i < br; i++)
-                for (int k = 0; k < bc; k++)
-                    yj[k] += blk[i * bc + k] * xi[i];
-        }
-    }
-}
-
-/* y += A x */
-static void bsr_spmv_add(const bsr *A, const double *x, double *y)
-{
-    int br = A->br, bc = A->bc;
-    for (int I = 0; I < A->nr; I++) {
-        double *yi = y + (size_t)I * br;
-        for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
-            const double *blk = A->v + (size_t)q * br * bc, *xj = x + (size_t)A->ci[q] * bc;
-            for (int i = 0; i < br; i++)
-                for (int k = 0; k < bc; k++)
-                    yi[i] += blk[i * bc + k] * xj[k];
-        }
-    }
-}
-
-/* one block Gauss-Seidel sweep on row I: x_I += Dinv_I (b_I - sum_J A_IJ x_J) */
-SP_INLINE void gs_row(const amg_level *L, const double *b, double *x, int I, int bs)
-{
-    const bsr *A = &L->A;
-    double s[8];
-    for (int i = 0; i < bs; i++)
-        s[i] = b[(size_t)I * bs + i];
-    for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
+    for (int q = q0; q < q1; q++) {
         const double *blk = A->v + (size_t)q * bs * bs, *xj = x + (size_t)A->ci[q] * bs;
         for (int i = 0; i < bs; i++)
             for (int k = 0; k < bs; k++)
                 s[i] -= blk[i * bs + k] * xj[k];
     }
+}
+
+/* Pre-smoothing from x = 0 on part p: forward Gauss-Seidel, in which only
+ * the part's earlier rows are nonzero; r_I keeps s - A_II x_I, the share
+ * of the residual b - A x that the sweep itself computed. */
+SP_INLINE void fwd0_k(const amg_level *L, const double *b, double *x, double *r, int p, int bs)
+{
+    const bsr *A = &L->A;
+    for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
+        const int *qs = L->qs + 3 * (size_t)I;
+        double s[8];
+        for (int i = 0; i < bs; i++)
+            s[i] = b[(size_t)I * bs + i];
+        row_sub(A, qs[0], qs[1], x, s, bs);
+        const double *D = L->dinv + (size_t)I * bs * bs;
+        double *xi = x + (size_t)I * bs;
+        for (int i = 0; i < bs; i++) {
+            double t = 0;
+            for (int k = 0; k < bs; k++)
+                t += D[i * bs + k] * s[k];
+            xi[i] = t;
+        }
+        if (qs[1] < A->rp[I + 1] && A->ci[qs[1]] == I)
+            row_sub(A, qs[1], qs[1] + 1, x, s, bs);
+        for (int i = 0; i < bs; i++)
+            r[(size_t)I * bs + i] = s[i];
+    }
+}
+
+/* ... then the rest of the residual, once every part is swept: the
+ * columns before the part and after the row (r_I -= A_IJ x_J) */
+SP_INLINE void resid_rest_k(const amg_level *L, const double *x, double *r, int p, int bs)
+{
+    const bsr *A = &L->A;
+    for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
+        const int *qs = L->qs + 3 * (size_t)I;
+        int after = qs[1] < A->rp[I + 1] && A->ci[qs[1]] == I ? qs[1] + 1 : qs[1];
+        double *ri = r + (size_t)I * bs;
+        row_sub(A, A->rp[I], qs[0], x, ri, bs);
+        row_sub(A, after, A->rp[I + 1], x, ri, bs);
+    }
+}
+
+/* A general sweep of part p, forward or backward, from x: t_I = b_I minus
+ * the other parts' columns (old values, computed for every part before any
+ * part is swept), then Gauss-Seidel on the part's own columns. */
+SP_INLINE void outside_k(const amg_level *L, const double *b, const double *x, double *t, int p,
+                         int bs)
+{
+    const bsr *A = &L->A;
+    for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
+        const int *qs = L->qs + 3 * (size_t)I;
+        double *ti = t + (size_t)I * bs;
+        for (int i = 0; i < bs; i++)
+            ti[i] = b[(size_t)I * bs + i];
+        row_sub(A, A->rp[I], qs[0], x, ti, bs);
+        row_sub(A, qs[2], A->rp[I + 1], x, ti, bs);
+    }
+}
+
+SP_INLINE void gs_row_k(const amg_level *L, const double *t, double *x, int I, int bs)
+{
+    const int *qs = L->qs + 3 * (size_t)I;
+    double s[8];
+    for (int i = 0; i < bs; i++)
+        s[i] = t[(size_t)I * bs + i];
+    row_sub(&L->A, qs[0], qs[2], x, s, bs);
     const double *D = L->dinv + (size_t)I * bs * bs;
     double *xi = x + (size_t)I * bs;
     for (int i = 0; i < bs; i++) {
-        double t = 0;
+        double u = 0;
         for (int k = 0; k < bs; k++)
-            t += D[i * bs + k] * s[k];
-        xi[i] += t;
+            u += D[i * bs + k] * s[k];
+        xi[i] += u;
     }
 }
 
-SP_INLINE void gs_sweep_k(const amg_level *L, const double *b, double *x, int backward, int bs)
+SP_INLINE void inside_k(const amg_level *L, const double *t, double *x, int p, int backward, int bs)
 {
-    int nr = L->A.nr;
     if (!backward)
-        for (int I = 0; I < nr; I++)
-            gs_row(L, b, x, I, bs);
+        for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++)
+            gs_row_k(L, t, x, I, bs);
     else
-        for (int I = nr - 1; I >= 0; I--)
-            gs_row(L, b, x, I, bs);
+        for (int I = L->pstart[p + 1] - 1; I >= L->pstart[p]; I--)
+            gs_row_k(L, t, x, I, bs);
 }
 
-static void gs_sweep(const amg_level *L, const double *b, double *x, int backward)
+/* one kernel call per part, dispatched on the block size */
+enum { K_FWD0, K_REST, K_OUTSIDE, K_INSIDE_F, K_INSIDE_B };
+SP_INLINE void part_k(const amg_level *L, int kind, const double *b, double *x, double *r, int p,
+                      int bs)
 {
-    switch (L->bs) {
-    case 1: gs_sweep_k(L, b, x, backward, 1); break;
-    case 3: gs_sweep_k(L, b, x, backward, 3); break;
-    case 6: gs_sweep_k(L, b, x, backward, 6); break;
-    default: gs_sweep_k(L, b, x, backward, L->bs); break; /* bs <= 8 */
+    switch (kind) {
+    case K_FWD0: fwd0_k(L, b, x, r, p, bs); break;
+    case K_REST: resid_rest_k(L, x, r, p, bs); break;
+    case K_OUTSIDE: outside_k(L, b, x, r, p, bs); break;
+    case K_INSIDE_F: inside_k(L, r, x, p, 0, bs); break;
+    default: inside_k(L, r, x, p, 1, bs); break;
     }
+}
+
+static void parts(const amg_level *L, int kind, const double *b, double *x, double *r)
+{
+    SP_PRAGMA(omp parallel for schedule(static) if (L->nparts > 1))
+    for (int p = 0; p < L->nparts; p++) {
+        switch (L->bs) {
+        case 1: part_k(L, kind, b, x, r, p, 1); break;
+        case 3: part_k(L, kind, b, x, r, p, 3); break;
+        case 6: part_k(L, kind, b, x, r, p, 6); break;
+        default: part_k(L, kind, b, x, r, p, L->bs); break; /* bs <= 8 */
+        }
+    }
+}
+
+/* x = S(b) from x = 0, and r = b - A x: one forward sweep (sweeps = 1:
+ * the residual comes out of the sweep at the cost of the other half of
+ * the matrix), or more */
+static void presmooth(const amg_level *L, int sweeps, const double *b, double *x, double *r)
+{
+    memset(x, 0, (size_t)L->n * sizeof *x);
+    parts(L, K_FWD0, b, x, r);
+    if (sweeps <= 1) {
+        parts(L, K_REST, b, x, r);
+        return;
+    }
+    for (int s = 1; s < sweeps; s++) {
+        parts(L, K_OUTSIDE, b, x, r);
+        parts(L, K_INSIDE_F, b, x, r);
+    }
+    bsr_spmv(&L->A, x, r);
+    for (int i = 0; i < L->n; i++)
+        r[i] = b[i] - r[i];
+}
+
+/* backward sweeps from x (t: workspace) */
+static void postsmooth(const amg_level *L, int sweeps, const double *b, double *x, double *t)
+{
+    for (int s = 0; s < sweeps; s++) {
+        parts(L, K_OUTSIDE, b, x, t);
+        parts(L, K_INSIDE_B, b, x, t);
+    }
+}
+
+/* The partition and each row's split points (qs). */
+static int level_parts(amg_level *L)
+{
+    const bsr *A = &L->A;
+    int nr = A->nr, np = nr / SP_AMG_PART_ROWS;
+    np = np < 1 ? 1 : np > SP_AMG_PARTS ? SP_AMG_PARTS : np;
+    L->nparts = np;
+    for (int p = 0; p <= np; p++)
+        L->pstart[p] = (int)((long long)nr * p / np);
+    L->qs = malloc(3 * (size_t)(nr > 0 ? nr : 1) * sizeof *L->qs);
+    if (!L->qs)
+        return -1;
+    for (int p = 0; p < np; p++)
+        for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
+            int *qs = L->qs + 3 * (size_t)I, q = A->rp[I], end = A->rp[I + 1];
+            while (q < end && A->ci[q] < L->pstart[p])
+                q++;
+            qs[0] = q;
+            while (q < end && A->ci[q] < I)
+                q++;
+            qs[1] = q;
+            while (q < end && A->ci[q] < L->pstart[p + 1])
+                q++;
+            qs[2] = q;
+        }
+    return 0;
 }
 
 /* C(m x n) += A(m x k) B(k x n), row-major */
@@ -419,40 +535,114 @@ static int bsr_transpose(const bsr *A, bsr *T)
 
 /* ------------------------------------------------------------ level 0 */
 
-/* The block matrix of sparse.h, copied, with the couplings of pinned dofs
+/* Breadth-first order of the vertices, each component from a
+ * pseudo-peripheral vertex (the last reached from its first vertex): rows
+ * that are close in the order are close in the mesh, so the smoother's
+ * parts (contiguous row ranges) are compact and share few couplings,
+ * whatever the mesh's own numbering. */
+static int bfs_order(const sp_pattern *p, int *perm)
+{
+    int nv = p->nv, pos = 0, id = 0;
+    int *mark = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *mark);
+    unsigned char *done = calloc((size_t)(nv > 0 ? nv : 1), 1);
+    if (!mark || !done) {
+        free(mark);
+        free(done);
+        return -1;
+    }
+    for (int v = 0; v < nv; v++)
+        mark[v] = -1;
+    for (int s0 = 0; s0 < nv; s0++) {
+        if (done[s0])
+            continue;
+        int root = s0;
+        /* pass 0 probes the component from s0 for its far end; pass 1
+         * orders it from there (perm[pos..] is the queue of both) */
+        for (int pass = 0; pass < 2; pass++) {
+            int cur = id++, head = pos, tail = pos;
+            perm[tail++] = root;
+            mark[root] = cur;
+            while (head < tail) {
+                int v = perm[head++];
+                for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
+                    int u = p->ci[q];
+                    if (mark[u] != cur && !done[u]) {
+                        mark[u] = cur;
+                        perm[tail++] = u;
+                    }
+                }
+            }
+            if (pass == 0) {
+                root = perm[tail - 1];
+            } else {
+                for (int t = pos; t < tail; t++)
+                    done[perm[t]] = 1;
+                pos = tail;
+            }
+        }
+    }
+    free(mark);
+    free(done);
+    return pos == nv ? 0 : -1;
+}
+
+/* The block matrix of sparse.h in the order perm (row i = vertex perm[i],
+ * columns renumbered and sorted), with the couplings of pinned dofs
  * dropped (their diagonal entries kept). */
 static int convert_fine(const sp_pattern *p, const double *values, const unsigned char *pinned,
-                        bsr *A)
+                        const int *perm, bsr *A)
 {
     int nb = p->nv, bs = p->bs, bb = bs * bs;
+    int *inv = malloc((size_t)(nb > 0 ? nb : 1) * sizeof *inv);
     memset(A, 0, sizeof *A);
-    if (bsr_alloc(A, nb, nb, bs, bs, (size_t)p->nnzb))
+    if (!inv || bsr_alloc(A, nb, nb, bs, bs, (size_t)p->nnzb)) {
+        free(inv);
         return -1;
-    memcpy(A->rp, p->rp, ((size_t)nb + 1) * sizeof *A->rp);
-    memcpy(A->ci, p->ci, (size_t)p->nnzb * sizeof *A->ci);
-    memcpy(A->v, values, (size_t)p->nnzb * bb * sizeof *A->v);
-    if (pinned)
-        for (int v = 0; v < nb; v++)
-            for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
-                int u = p->ci[q];
-                double *blk = A->v + (size_t)q * bb;
-                for (int i = 0; i < bs; i++)
-                    for (int k = 0; k < bs; k++) {
-                        int di = bs * v + i, dk = bs * u + k;
-                        if (di != dk && (pinned[di] || pinned[dk]))
-                            blk[i * bs + k] = 0;
-                    }
+    }
+    for (int i = 0; i < nb; i++)
+        inv[perm[i]] = i;
+    for (int i = 0; i < nb; i++)
+        A->rp[i + 1] = A->rp[i] + (p->rp[perm[i] + 1] - p->rp[perm[i]]);
+    for (int i = 0; i < nb; i++) {
+        int v = perm[i], q0 = p->rp[v], n = p->rp[v + 1] - q0, o = A->rp[i];
+        /* insertion sort of the renumbered columns (short rows) */
+        for (int t = 0; t < n; t++) {
+            int c = inv[p->ci[q0 + t]], k = o + t;
+            while (k > o && A->ci[k - 1] > c) {
+                A->ci[k] = A->ci[k - 1];
+                memcpy(A->v + (size_t)k * bb, A->v + (size_t)(k - 1) * bb, (size_t)bb * sizeof(double));
+                k--;
             }
+            A->ci[k] = c;
+            const double *src = values + (size_t)(q0 + t) * bb;
+            double *blk = A->v + (size_t)k * bb;
+            int u = p->ci[q0 + t];
+            for (int a = 0; a < bs; a++)
+                for (int b = 0; b < bs; b++) {
+                    int da = bs * v + a, db = bs * u + b;
+                    blk[a * bs + b] =
+                        pinned && da != db && (pinned[da] || pinned[db]) ? 0 : src[a * bs + b];
+                }
+        }
+    }
+    free(inv);
     return 0;
 }
 
 /* ------------------------------------------------------------ per level */
 
 /* Inverse of the diagonal blocks; dofs with a zero diagonal are inert. */
-static int level_diag(amg_level *L)
+/* With l1 (the smoother's, once the partition is known): each scalar row's
+ * diagonal gains the l1 norm of its couplings to other parts (l1 hybrid
+ * Gauss-Seidel, Baker, Falgout, Kolev & Yang 2011), which keeps the hybrid
+ * sweep convergent however strong those couplings are; without it (the
+ * prolongator smoothing's D^-1 A) the plain diagonal blocks. */
+static int level_diag(amg_level *L, int l1)
 {
     const bsr *A = &L->A;
     int bs = L->bs, nr = A->nr;
+    free(L->dpos);
+    free(L->dinv);
     L->dpos = malloc((size_t)(nr > 0 ? nr : 1) * sizeof *L->dpos);
     L->dinv = malloc((size_t)(nr > 0 ? nr : 1) * bs * bs * sizeof *L->dinv);
     if (!L->dpos || !L->dinv)
@@ -467,6 +657,19 @@ static int level_diag(amg_level *L)
         int dead[8];
         for (int i = 0; i < bs * bs; i++)
             M[i] = d >= 0 ? A->v[(size_t)d * bs * bs + i] : 0;
+        if (l1 && L->qs && d >= 0) {
+            const int *qs = L->qs + 3 * (size_t)I;
+            for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
+                if (q == qs[0])
+                    q = qs[2]; /* skip the part's own columns */
+                if (q >= A->rp[I + 1])
+                    break;
+                const double *blk = A->v + (size_t)q * bs * bs;
+                for (int i = 0; i < bs; i++)
+                    for (int k = 0; k < bs; k++)
+                        M[i * bs + i] += fabs(blk[i * bs + k]);
+            }
+        }
         for (int i = 0; i < bs; i++) {
             dead[i] = !(M[i * bs + i] != 0);
             if (dead[i]) {
@@ -789,6 +992,8 @@ static void level_free(amg_level *L)
 {
     bsr_free(&L->A);
     bsr_free(&L->P);
+    bsr_free(&L->R);
+    free(L->qs);
     free(L->dpos);
     free(L->dinv);
     free(L->x);
@@ -804,6 +1009,9 @@ void sp_amg_destroy(sp_amg **pg)
     sp_amg *g = *pg;
     for (int l = 0; l < SP_AMG_MAXLEV; l++)
         level_free(&g->lev[l]);
+    free(g->perm);
+    free(g->wb);
+    free(g->wx);
     free(g->chol);
     free(g);
     *pg = NULL;
@@ -875,7 +1083,11 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
     amg_level *L0 = &g->lev[0];
     L0->bs = bs;
     L0->n = p->n;
-    if (convert_fine(p, values, pinned, &L0->A))
+    g->perm = malloc((size_t)(p->nv > 0 ? p->nv : 1) * sizeof *g->perm);
+    g->wb = malloc((size_t)(p->n > 0 ? p->n : 1) * sizeof *g->wb);
+    g->wx = malloc((size_t)(p->n > 0 ? p->n : 1) * sizeof *g->wx);
+    if (!g->perm || !g->wb || !g->wx || bfs_order(p, g->perm) ||
+        convert_fine(p, values, pinned, g->perm, &L0->A))
         goto oom;
     g->st.t_convert = sp_now() - t0;
     /* the near-null space of level 0 */
@@ -893,8 +1105,9 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
                 scale = fmax(scale, fabs(coords[3 * v + k] - c[k]));
         scale = scale > 0 ? 1 / scale : 1;
     }
-    for (int v = 0; v < p->nv; v++) {
-        double *r0 = B + (size_t)bs * v * nns;
+    for (int i = 0; i < p->nv; i++) {
+        int v = g->perm[i]; /* level 0 row i */
+        double *r0 = B + (size_t)bs * i * nns;
         for (int k = 0; k < bs; k++)
             r0[k * nns + k] = 1;
         if (nns == 6) {
@@ -917,7 +1130,7 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
         if (alloc_work(L))
             goto oom;
         t = sp_now();
-        int drc = level_diag(L);
+        int drc = level_diag(L, 0);
         if (drc) {
             rc = drc == SPROUT_ENOMEM ? sp_error(ctx, drc, "amg: out of memory")
                                       : sp_error(ctx, drc,
@@ -926,9 +1139,12 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
                                                  l);
             goto fail;
         }
+        if (level_parts(L))
+            goto oom;
         g->st.t_smooth_p += sp_now() - t;
         if (L->n <= g->opt.coarse_max || l + 1 >= maxlev)
             break;
+        /* the smoother's l1 diagonal, once P is smoothed (below) */
         t = sp_now();
         int na = 0;
         agg = malloc((size_t)(L->A.nr > 0 ? L->A.nr : 1) * sizeof *agg);
@@ -954,6 +1170,8 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
             L->P = Pt;
             memset(&Pt, 0, sizeof Pt);
         }
+        if (L->nparts > 1 && (drc = level_diag(L, 1)))
+            goto oom;
         g->st.t_smooth_p += sp_now() - t;
         t = sp_now();
         amg_level *C = &g->lev[l + 1];
@@ -961,7 +1179,8 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
             bsr_spgemm_u(&PT, &AP, &Ua, 1))
             goto oom;
         bsr_free(&AP);
-        bsr_free(&PT);
+        L->R = PT; /* kept: the restriction */
+        memset(&PT, 0, sizeof PT);
         if (bsr_sym_from_upper(&Ua, &C->A))
             goto oom;
         bsr_free(&Ua);
@@ -998,7 +1217,8 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
             nnz0 = (double)st->nnz[0];
         nnzs += (double)st->nnz[k];
         ns += L->n;
-        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) +
+        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + bsr_bytes(&L->R) +
+                     3 * (size_t)L->A.nr * sizeof(int) +
                      (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(double)) +
                      3 * (size_t)L->n * sizeof(double);
     }
@@ -1021,44 +1241,77 @@ fail:
     return rc;
 }
 
+/* x = A_c^-1 b on the coarsest level: L L^T x = b, the dense lower
+ * factor column-major (forward by columns, backward by dot products) */
+static void coarse_solve(const sp_amg *g, const double *b, double *x)
+{
+    int n = g->nc;
+    const double *Lf = g->chol;
+    memcpy(x, b, (size_t)n * sizeof *x);
+    for (int j = 0; j < n; j++) {
+        const double *col = Lf + (size_t)j * n;
+        double xj = x[j] / col[j];
+        x[j] = xj;
+        for (int i = j + 1; i < n; i++)
+            x[i] -= col[i] * xj;
+    }
+    for (int j = n - 1; j >= 0; j--) {
+        const double *col = Lf + (size_t)j * n;
+        double t = x[j];
+        for (int i = j + 1; i < n; i++)
+            t -= col[i] * x[i];
+        x[j] = t / col[j];
+    }
+}
+
 /* x = V-cycle(b) on level l (x, b: that level's work arrays) */
 static void vcycle(const sp_amg *g, int l)
 {
     const amg_level *L = &g->lev[l];
-    int n = L->n;
     if (l == g->nlev - 1) {
-        int one = 1, info;
-        memcpy(L->x, L->b, (size_t)n * sizeof *L->x);
-        if (n > 0)
-            dpotrs_("L", &n, &one, g->chol, &n, L->x, &n, &info);
+        coarse_solve(g, L->b, L->x);
         return;
     }
     const amg_level *C = &g->lev[l + 1];
-    memset(L->x, 0, (size_t)n * sizeof *L->x);
-    for (int s = 0; s < g->opt.sweeps; s++)
-        gs_sweep(L, L->b, L->x, 0);
-    bsr_spmv(&L->A, L->x, L->r);
-    for (int i = 0; i < n; i++)
-        L->r[i] = L->b[i] - L->r[i];
-    memset(C->b, 0, (size_t)C->n * sizeof *C->b);
-    bsr_spmv_t_add(&L->P, L->r, C->b);
+    presmooth(L, g->opt.sweeps, L->b, L->x, L->r);
+    bsr_spmv(&L->R, L->r, C->b);
     vcycle(g, l + 1);
     bsr_spmv_add(&L->P, C->x, L->x);
-    for (int s = 0; s < g->opt.sweeps; s++)
-        gs_sweep(L, L->b, L->x, 1);
+    postsmooth(L, g->opt.sweeps, L->b, L->x, L->r);
+}
+
+/* v_perm = v in level 0's order (to = 1), or back (to = 0) */
+static void permute(const sp_amg *g, const double *in, double *out, int to)
+{
+    int bs = g->lev[0].bs, nv = g->lev[0].A.nr;
+    SP_PAR_FOR(g->n)
+    for (int i = 0; i < nv; i++) {
+        size_t a = (size_t)bs * i, b = (size_t)bs * g->perm[i];
+        for (int k = 0; k < bs; k++) {
+            if (to)
+                out[a + k] = in[b + k];
+            else
+                out[b + k] = in[a + k];
+        }
+    }
 }
 
 void sp_amg_apply(const sp_amg *g, const double *r, double *z)
 {
-    memcpy(g->lev[0].b, r, (size_t)g->n * sizeof *r);
+    permute(g, r, g->lev[0].b, 1);
     vcycle(g, 0);
-    memcpy(z, g->lev[0].x, (size_t)g->n * sizeof *z);
+    permute(g, g->lev[0].x, z, 0);
 }
 
 void sp_amg_get_stats(const sp_amg *g, sp_amg_stats *st) { *st = g->st; }
 int sp_amg_size(const sp_amg *g) { return g->n; }
 
-void sp_amg_matvec(const sp_amg *g, const double *x, double *y) { bsr_spmv(&g->lev[0].A, x, y); }
+void sp_amg_matvec(const sp_amg *g, const double *x, double *y)
+{
+    permute(g, x, g->wb, 1);
+    bsr_spmv(&g->lev[0].A, g->wb, g->wx);
+    permute(g, g->wx, y, 0);
+}
 
 static double dotp(const double *a, const double *b, int n)
 {

@@ -71,8 +71,9 @@ for _, nu in ipairs { 0, 0.3 } do
     local function order(a, b) return -3 * math.log(errs[b] / errs[a]) / math.log(sizes[b] / sizes[a]) end
     local p_all, p_fine = order(1, #errs), order(#errs - 1, #errs)
     print(string.format("  order: overall %.2f, finest pair %.2f", p_all, p_fine))
-    if c.exact then -- uniform growth is reproduced exactly on any mesh (to the solver's tolerance)
-      for k = 1, #errs do check(errs[k] <= 1e-9, string.format("%s nu=%g: error %.3e on an exact case", c.name, nu, errs[k])) end
+    if c.exact then -- uniform growth is reproduced exactly on any mesh, to the solve's
+      -- tolerance (relative residual 1e-8; errors seen ~1e-9): allow 10 x that
+      for k = 1, #errs do check(errs[k] <= 1e-7, string.format("%s nu=%g: error %.3e on an exact case", c.name, nu, errs[k])) end
     else
       check(p_all >= 1.7, string.format("%s nu=%g: order %.2f < 1.7", c.name, nu, p_all))
     end
