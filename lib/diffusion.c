@@ -44,6 +44,7 @@ typedef struct assembly {
     const sprout_mesh *m;
     const sp_field *f;
     const sp_pattern *pat;
+    const sp_geom *geom;
     double *vals, *b;
     const unsigned char *skip;
     double mfac, lfac, dt;
@@ -58,7 +59,7 @@ static int assemble_element(void *ud, int e)
     const unsigned char *skip = as->skip;
     double *b = as->b;
     sp_elem_eval ev;
-    if (sp_element_eval(m, m->x, e, &ev))
+    if (sp_geom_eval(as->geom, m, e, &ev))
         return 1;
     const int *ce = &m->conn[m->type * e];
     double Ae[16], V = ev.w[0];
@@ -81,7 +82,8 @@ static int assemble_element(void *ud, int e)
     return 0;
 }
 
-static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_linsys *ls, double dt)
+static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_linsys *ls,
+                           const sp_geom *geom, double dt)
 {
     int nv = m->nv, rc, rebuilt, analysed;
     double *b = calloc((size_t)nv, sizeof *b), *c = malloc((size_t)nv * sizeof *c);
@@ -94,7 +96,7 @@ static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_lins
         goto done;
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
-    assembly as = {m, f, pat, vals, b, skip, 1 + dt * f->decay, dt * f->D, dt};
+    assembly as = {m, f, pat, geom, vals, b, skip, 1 + dt * f->decay, dt * f->D, dt};
     int bad = sp_pattern_foreach(pat, assemble_element, &as);
     if (bad >= 0) {
         rc = sp_error(ctx, SPROUT_EMESH, "diffusion of %s: element %d is degenerate", f->name, bad);
@@ -126,7 +128,8 @@ done:
     return rc;
 }
 
-int sp_diffusion_step(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, double dt, int *nsolved)
+int sp_diffusion_step(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
+                      double dt, int *nsolved)
 {
     *nsolved = 0;
     for (int k = 0; k < m->nfields; k++) {
@@ -134,7 +137,7 @@ int sp_diffusion_step(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, double dt,
         if (!has_dynamics(f))
             continue;
         if (f->D > 0) {
-            int rc = implicit_update(ctx, m, f, ls, dt);
+            int rc = implicit_update(ctx, m, f, ls, geom, dt);
             if (rc)
                 return rc;
             ++*nsolved;

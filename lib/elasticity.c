@@ -167,38 +167,70 @@ static int constraints_remove_rigid(const sprout_mesh *m)
     return 1;
 }
 
-void sp_rigid_mean(const sprout_mesh *m, const double *u, double t[3], double w[3], double c[3])
+/* The sums of sp_rigid_mean over elements [lo, hi): volume, volume x mean
+ * u, volume x mean x, volume x vorticity. */
+static void rigid_sums(const sprout_mesh *m, const sp_geom *geom, const double *u, int lo, int hi,
+                       double s[10])
 {
-    double V = 0;
-    for (int k = 0; k < 3; k++)
-        t[k] = w[k] = c[k] = 0;
-    for (int e = 0; e < m->ne; e++) {
+    for (int k = 0; k < 10; k++)
+        s[k] = 0;
+    for (int e = lo; e < hi; e++) {
         double H[9], ve = sp_element_volume(m, e);
         const int *ce = &m->conn[m->type * e];
-        sp_elastic_gradient(m, e, u, H);
+        sp_elastic_gradient(m, geom, e, u, H);
         /* P1: the volume mean of u and x over a tet is the vertex mean */
         for (int a = 0; a < m->type; a++)
             for (int k = 0; k < 3; k++) {
-                t[k] += ve * u[3 * ce[a] + k] / m->type;
-                c[k] += ve * m->x[3 * ce[a] + k] / m->type;
+                s[1 + k] += ve * u[3 * ce[a] + k] / m->type;
+                s[4 + k] += ve * m->x[3 * ce[a] + k] / m->type;
             }
-        w[0] += ve * 0.5 * (H[7] - H[5]);
-        w[1] += ve * 0.5 * (H[2] - H[6]);
-        w[2] += ve * 0.5 * (H[3] - H[1]);
-        V += ve;
-    }
-    for (int k = 0; k < 3; k++) {
-        t[k] /= V;
-        w[k] /= V;
-        c[k] /= V;
+        s[7] += ve * 0.5 * (H[7] - H[5]);
+        s[8] += ve * 0.5 * (H[2] - H[6]);
+        s[9] += ve * 0.5 * (H[3] - H[1]);
+        s[0] += ve;
     }
 }
 
-void sp_elastic_gradient(const sprout_mesh *m, int e, const double *u, double H[9])
+void sp_rigid_mean(const sprout_mesh *m, const sp_geom *geom, const double *u, double t[3],
+                   double w[3], double c[3])
+{
+    /* fixed chunks, added in order: the same sums for any thread count */
+    int nc = (m->ne + SP_PAR_CHUNK - 1) / SP_PAR_CHUNK;
+    double stack[10 * 64], *part = nc <= 64 ? stack : malloc((size_t)nc * 10 * sizeof *part);
+    double S[10] = {0};
+    if (!part) {
+        for (int ch = 0; ch < nc; ch++) {
+            double s[10];
+            int lo = ch * SP_PAR_CHUNK, hi = lo + SP_PAR_CHUNK < m->ne ? lo + SP_PAR_CHUNK : m->ne;
+            rigid_sums(m, geom, u, lo, hi, s);
+            for (int k = 0; k < 10; k++)
+                S[k] += s[k];
+        }
+    } else {
+        SP_PRAGMA(omp parallel for schedule(static) if (m->ne >= SP_PAR_MIN))
+        for (int ch = 0; ch < nc; ch++) {
+            int lo = ch * SP_PAR_CHUNK, hi = lo + SP_PAR_CHUNK < m->ne ? lo + SP_PAR_CHUNK : m->ne;
+            rigid_sums(m, geom, u, lo, hi, part + 10 * (size_t)ch);
+        }
+        for (int ch = 0; ch < nc; ch++)
+            for (int k = 0; k < 10; k++)
+                S[k] += part[10 * (size_t)ch + k];
+        if (part != stack)
+            free(part);
+    }
+    for (int k = 0; k < 3; k++) {
+        t[k] = S[1 + k] / S[0];
+        c[k] = S[4 + k] / S[0];
+        w[k] = S[7 + k] / S[0];
+    }
+}
+
+void sp_elastic_gradient(const sprout_mesh *m, const sp_geom *geom, int e, const double *u,
+                         double H[9])
 {
     sp_elem_eval ev;
     memset(H, 0, 9 * sizeof *H);
-    if (sp_element_eval(m, m->x, e, &ev))
+    if (sp_geom_eval(geom, m, e, &ev))
         return;
     const int *c = &m->conn[m->type * e];
     double W = 0;
@@ -296,6 +328,7 @@ static void remember(sp_solver *sv, const double *u, int n)
 typedef struct assembly {
     const sprout_mesh *m;
     const sp_pattern *pat;
+    const sp_geom *geom;
     double *vals, *f;
     const unsigned char *pin;
     const double *eps;
@@ -310,7 +343,7 @@ static int assemble_element(void *ud, int e)
     const sprout_mesh *m = as->m;
     sp_elem_eval ev;
     double Ke[18 * 18], fe[18];
-    if (sp_element_eval(m, m->x, e, &ev))
+    if (sp_geom_eval(as->geom, m, e, &ev))
         return 1;
     double E = m->young && !isnan(m->young[e]) ? m->young[e] : as->E0;
     sp_elastic_element(&ev, E, as->nu, &as->eps[9 * as->nq * e], Ke, fe);
@@ -323,7 +356,8 @@ static int assemble_element(void *ud, int e)
     return 0;
 }
 
-int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const double *eps,
+int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
+                     const double *eps,
                      double *u, sp_elastic_result *res)
 {
     int rc = SPROUT_OK, n = 3 * m->nv, nq = sp_element_nqp(m->type);
@@ -377,7 +411,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const doubl
         goto done;
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
-    assembly as = {m, pat, vals, f, pin, eps, SP_OPT(ctx, SP_OPT_YOUNG),
+    assembly as = {m, pat, geom, vals, f, pin, eps, SP_OPT(ctx, SP_OPT_YOUNG),
                    SP_OPT(ctx, SP_OPT_POISSON), nq};
     int bad = sp_pattern_foreach(pat, assemble_element, &as);
     if (bad >= 0) {
@@ -418,7 +452,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const doubl
         remember(sv, u, n);
     if (!user) {
         double t[3], w[3], c[3];
-        sp_rigid_mean(m, u, t, w, c);
+        sp_rigid_mean(m, geom, u, t, w, c);
         for (int i = 0; i < m->nv; i++) {
             double r[3] = {m->x[3 * i] - c[0], m->x[3 * i + 1] - c[1], m->x[3 * i + 2] - c[2]};
             u[3 * i] -= t[0] + w[1] * r[2] - w[2] * r[1];

@@ -2,6 +2,7 @@
 #ifndef SPROUT_ELASTICITY_H
 #define SPROUT_ELASTICITY_H
 #include "internal.h"
+#include "element.h"
 #include "solver.h"
 
 typedef struct sp_elastic_result {
@@ -13,11 +14,13 @@ typedef struct sp_elastic_result {
  * W(u) = 1/2 sum_e int (eps(u) - eps*_e) : C : (eps(u) - eps*_e) dV on the
  * current geometry. eps: 9 per element quadrature point. Rigid motions are
  * removed as FORMULATION 2.6 says (or the mesh's fixed axes used). */
-int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const double *eps,
+int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
+                     const double *eps,
                      double *u, sp_elastic_result *res);
 /* The displacement gradient H_ij = du_i/dx_j of element e (volume mean
  * over its quadrature points), on the current geometry. */
-void sp_elastic_gradient(const sprout_mesh *m, int e, const double *u, double H[9]);
+void sp_elastic_gradient(const sprout_mesh *m, const sp_geom *geom, int e, const double *u,
+                         double H[9]);
 /* The element stiffness Ke (nd x nd, nd = 3 nn, row-major, local dof
  * 3a+i) and load fe = int B^T C eps* of an evaluated element, eps one
  * symmetric 3x3 target strain per quadrature point. */
@@ -30,5 +33,6 @@ void sp_elastic_element(const struct sp_elem_eval *ev, double E, double nu, cons
 void sp_elastic_auto_pins(const sprout_mesh *m, unsigned char *pin);
 /* The net rigid motion of u: volume-mean displacement t, volume-mean
  * rotation (half curl) w, about the volume centroid c of the mesh. */
-void sp_rigid_mean(const sprout_mesh *m, const double *u, double t[3], double w[3], double c[3]);
+void sp_rigid_mean(const sprout_mesh *m, const sp_geom *geom, const double *u, double t[3],
+                   double w[3], double c[3]);
 #endif

@@ -4,8 +4,11 @@
  * are declared but not implemented yet (the prism issue).
  */
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "element.h"
+#include "parallel.h"
 
 int sp_element_nnodes(int type) { return type == SPROUT_P6 ? 6 : 4; }
 int sp_element_nqp(int type) { return type == SPROUT_P6 ? 6 : 1; }
@@ -56,6 +59,64 @@ int sp_element_eval(const sprout_mesh *m, const double *x, int e, sp_elem_eval *
     double V = tet_gradients(X, ev->dN[0]);
     ev->w[0] = V;
     return V > 0 ? 0 : -1;
+}
+
+int sp_geom_update(const sprout_mesh *m, sp_geom *g, int *oom)
+{
+    *oom = 0;
+    g->ne = 0;
+    if (m->type != SPROUT_T4)
+        return -1;
+    size_t need = (size_t)13 * m->ne;
+    if (need > g->cap) {
+        double *ng = realloc(g->g, need * sizeof *ng);
+        if (!ng) {
+            *oom = 1;
+            return -1;
+        }
+        g->g = ng;
+        g->cap = need;
+    }
+    int bad = m->ne;
+    double *G = g->g;
+    SP_PRAGMA(omp parallel for schedule(static) if (m->ne >= SP_PAR_MIN))
+    for (int e = 0; e < m->ne; e++) {
+        const int *c = &m->conn[4 * e];
+        const double *X[4] = {&m->x[3 * c[0]], &m->x[3 * c[1]], &m->x[3 * c[2]], &m->x[3 * c[3]]};
+        double dN[SP_MAXN][3];
+        double V = tet_gradients(X, dN);
+        double *ge = G + (size_t)13 * e;
+        ge[0] = V;
+        for (int a = 0; a < 4; a++)
+            for (int k = 0; k < 3; k++)
+                ge[1 + 3 * a + k] = dN[a][k];
+        if (!(V > 0)) {
+            SP_PRAGMA(omp critical(sp_geom_bad))
+            bad = e < bad ? e : bad;
+        }
+    }
+    g->ne = m->ne;
+    return bad < m->ne ? bad : -1;
+}
+
+void sp_geom_free(sp_geom *g)
+{
+    free(g->g);
+    memset(g, 0, sizeof *g);
+}
+
+int sp_geom_eval(const sp_geom *g, const sprout_mesh *m, int e, sp_elem_eval *ev)
+{
+    if (!g || g->ne != m->ne || m->type != SPROUT_T4)
+        return sp_element_eval(m, m->x, e, ev);
+    const double *ge = g->g + (size_t)13 * e;
+    ev->nn = 4;
+    ev->nq = 1;
+    ev->w[0] = ge[0];
+    for (int a = 0; a < 4; a++)
+        for (int k = 0; k < 3; k++)
+            ev->dN[0][a][k] = ge[1 + 3 * a + k];
+    return ge[0] > 0 ? 0 : -1;
 }
 
 double sp_element_volume(const sprout_mesh *m, int e)

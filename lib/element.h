@@ -32,6 +32,25 @@ double sp_element_quality(const sprout_mesh *m, int e);
 void sp_element_gradient(const sprout_mesh *m, int e, const double *f, double g[3]);
 /* A length scale of the element (cube root of volume). */
 double sp_element_size(const sprout_mesh *m, int e);
+/* The geometry of every element in the current positions, computed once
+ * per step and shared by diffusion, assembly and the step's outputs: for
+ * T4 the volume and the four shape-function gradients (13 doubles per
+ * element). Meshes of other types keep no cache (ne = 0): sp_geom_eval
+ * then evaluates. */
+typedef struct sp_geom {
+    int ne;
+    size_t cap;
+    double *g;
+} sp_geom;
+/* Fill g for the positions m->x (in parallel). Returns -1, or the lowest
+ * element that is degenerate or inverted; SPROUT_ENOMEM is reported in
+ * *oom (the cache is then empty and sp_geom_eval evaluates). */
+int sp_geom_update(const sprout_mesh *m, sp_geom *g, int *oom);
+void sp_geom_free(sp_geom *g);
+/* sp_element_eval of element e in m->x, from g when it holds m's
+ * elements (g may be NULL). */
+int sp_geom_eval(const sp_geom *g, const sprout_mesh *m, int e, sp_elem_eval *ev);
+
 /* Topology of non-T4 meshes (surface of prisms). */
 int sp_element_build_topology(sprout_ctx *ctx, sprout_mesh *m);
 

@@ -15,6 +15,7 @@
 #include "element.h"
 #include "growth.h"
 #include "linalg3.h"
+#include "parallel.h"
 #include "polarity.h"
 
 static double elem_mean(const sprout_mesh *m, int e, const double *f)
@@ -32,6 +33,7 @@ void sp_growth_tensors(const sprout_mesh *m, const unsigned char *flags, const d
     const double *KP = m->fields[SP_F_KPAR].v, *KP2 = m->fields[SP_F_KPAR2].v,
                  *KR = m->fields[SP_F_KPER].v;
     int kpar2_set = m->fields[SP_F_KPAR2].was_set;
+    SP_PAR_FOR(m->ne)
     for (int e = 0; e < m->ne; e++) {
         double kpar = elem_mean(m, e, KP), kper = elem_mean(m, e, KR);
         double kpar2 = kpar2_set ? elem_mean(m, e, KP2) : kper;
@@ -75,6 +77,7 @@ void sp_growth_targets(const sprout_mesh *m, const double *G, double dt, int mod
 {
     int nq = sp_element_nqp(m->type);
     double s = retention > 0 ? pow(retention, dt) : 0;
+    SP_PAR_FOR(m->ne)
     for (int e = 0; e < m->ne; e++) {
         double A[9], phi[9];
         for (int k = 0; k < 9; k++)

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "element.h"
+#include "parallel.h"
 #include "polarity.h"
 
 static double field_range(const sprout_mesh *m, const double *f)
@@ -28,6 +29,7 @@ void sp_polarity_frames(const sprout_mesh *m, double min_gradient, unsigned char
 {
     const double *pol = m->fields[SP_F_POL].v, *pol2 = m->fields[SP_F_POL2].v;
     double r1 = field_range(m, pol), r2 = field_range(m, pol2);
+    SP_PAR_FOR(m->ne)
     for (int e = 0; e < m->ne; e++) {
         double g1[3], g2[3], *pe = &p[3 * e], *qe = &q[3 * e];
         double h = sp_element_size(m, e);

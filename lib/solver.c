@@ -382,6 +382,7 @@ void sp_solver_destroy(sp_solver **ps)
         return;
     sp_linsys_destroy(&(*ps)->elastic);
     sp_linsys_destroy(&(*ps)->diffusion);
+    sp_geom_free(&(*ps)->geom);
     for (int k = 0; k < SP_NHIST; k++)
         free((*ps)->hist[k]);
     free(*ps);

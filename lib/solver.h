@@ -8,6 +8,7 @@
 #define SPROUT_SOLVER_H
 
 #include "internal.h"
+#include "element.h"
 #include "sparse.h"
 
 typedef struct sp_linsys sp_linsys;
@@ -60,6 +61,7 @@ typedef struct sp_solver {
     unsigned long key_serial;
     int key_topo;
     int pins[6];        /* automatic pinned dofs, chosen once per topology */
+    sp_geom geom;       /* the step's element geometry (element.h) */
 #define SP_NHIST 4
     double *hist[SP_NHIST]; /* the last displacement increments, newest first: */
     int nhist, n_prev;      /* the next initial guess is their Galerkin combination */

@@ -13,6 +13,7 @@
 #include "element.h"
 #include "growth.h"
 #include "linalg3.h"
+#include "parallel.h"
 #include "polarity.h"
 #include "solver.h"
 
@@ -119,10 +120,19 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         goto fail;
     st.t_interaction = sp_now() - t1;
 
+    /* the element geometry of this step's configuration, once */
+    int oom;
+    sp_geom *geom = &solver->geom;
+    sp_geom_update(m, geom, &oom);
+    if (oom) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in step %d", step);
+        goto fail;
+    }
+
     /* 2. diffusion, decay, production */
     double t2 = sp_now();
     int nsolved;
-    if ((rc = sp_diffusion_step(ctx, m, solver->diffusion, dt, &nsolved))) {
+    if ((rc = sp_diffusion_step(ctx, m, solver->diffusion, geom, dt, &nsolved))) {
         char msg[sizeof ctx->errmsg];
         memcpy(msg, ctx->errmsg, sizeof msg);
         sp_error(ctx, rc, "step %d: %s", step, msg);
@@ -159,7 +169,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
 
     /* 6. elastic solve */
     sp_elastic_result er;
-    if ((rc = sp_elastic_solve(ctx, m, solver->elastic, s.eps, s.u, &er))) {
+    if ((rc = sp_elastic_solve(ctx, m, solver->elastic, geom, s.eps, s.u, &er))) {
         char msg[sizeof ctx->errmsg];
         memcpy(msg, ctx->errmsg, sizeof msg);
         sp_error(ctx, rc, "step %d: %s", step, msg);
@@ -174,23 +184,23 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     st.solver_mib = (double)sp_linsys_bytes(solver->elastic) / (1024.0 * 1024.0);
     st.symbolic = er.symbolic;
 
-    /* 8 (before the move, on the geometry the solve used): outputs */
+    /* 8 (before the move, on the geometry the solve used): outputs, in
+     * parallel; the lowest inverting element is the one reported */
     double maxr = 0;
-    int retain = SP_OPT(ctx, SP_OPT_RETENTION) > 0;
+    int retain = SP_OPT(ctx, SP_OPT_RETENTION) > 0, inv = ne;
+    SP_PRAGMA(omp parallel for schedule(static) reduction(max : maxr) if (ne >= SP_PAR_MIN))
     for (int e = 0; e < ne; e++) {
         double H[9], F[9], Q[9], R[9];
-        sp_elastic_gradient(m, e, s.u, H);
+        sp_elastic_gradient(m, geom, e, s.u, H);
         for (int k = 0; k < 9; k++)
             F[k] = H[k] + (k % 4 == 0);
         /* the rotation that carries retained strain with the tissue is only
          * needed when strain is retained */
         int inverted = retain ? sp_polar_rotation(F, Q) != 0 : !(sp_mat3_det(F) > 0);
         if (inverted) {
-            rc = sp_error(ctx, SPROUT_EINVERT,
-                          "step %d: element %d would invert (det(I + grad u) = %.3g <= 0): "
-                          "growth per step too large, reduce dt",
-                          step, e, sp_mat3_det(F));
-            goto fail;
+            SP_PRAGMA(omp critical(sp_step_inv))
+            inv = e < inv ? e : inv;
+            continue;
         }
         double r2 = 0;
         for (int i = 0; i < 3; i++)
@@ -215,20 +225,37 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         for (int q = 0; q < nq; q++)
             memcpy(&s.resid[9 * (nq * e + q)], Rq, sizeof Rq);
     }
+    if (inv < ne) {
+        double H[9], F[9];
+        sp_elastic_gradient(m, geom, inv, s.u, H);
+        for (int k = 0; k < 9; k++)
+            F[k] = H[k] + (k % 4 == 0);
+        rc = sp_error(ctx, SPROUT_EINVERT,
+                      "step %d: element %d would invert (det(I + grad u) = %.3g <= 0): "
+                      "growth per step too large, reduce dt",
+                      step, inv, sp_mat3_det(F));
+        goto fail;
+    }
     /* 7. move, and check that no element inverted */
+    SP_PAR_FOR(3 * nv)
     for (int i = 0; i < 3 * nv; i++)
         m->x[i] += s.u[i];
-    for (int e = 0; e < ne; e++) {
-        double V = sp_element_volume(m, e);
-        if (!(V > 0)) {
-            for (int i = 0; i < 3 * nv; i++)
-                m->x[i] -= s.u[i];
-            rc = sp_error(ctx, SPROUT_EINVERT,
-                          "step %d: element %d would have volume %.3g <= 0 after the move: "
-                          "growth per step too large, reduce dt",
-                          step, e, V);
-            goto fail;
+    int flat = ne;
+    SP_PRAGMA(omp parallel for schedule(static) if (ne >= SP_PAR_MIN))
+    for (int e = 0; e < ne; e++)
+        if (!(sp_element_volume(m, e) > 0)) {
+            SP_PRAGMA(omp critical(sp_step_flat))
+            flat = e < flat ? e : flat;
         }
+    if (flat < ne) {
+        double V = sp_element_volume(m, flat);
+        for (int i = 0; i < 3 * nv; i++)
+            m->x[i] -= s.u[i];
+        rc = sp_error(ctx, SPROUT_EINVERT,
+                      "step %d: element %d would have volume %.3g <= 0 after the move: "
+                      "growth per step too large, reduce dt",
+                      step, flat, V);
+        goto fail;
     }
     for (int i = 0; i < 3 * nv; i++)
         s.u[i] /= dt;

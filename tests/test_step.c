@@ -235,7 +235,7 @@ static void no_rigid_motion(sprout_ctx *ctx)
     memcpy(saved, m->x, 3 * (size_t)nv * sizeof *saved);
     memcpy(m->x, xprev, 3 * (size_t)nv * sizeof *saved);
     double t[3], w[3], c[3];
-    sp_rigid_mean(m, u, t, w, c);
+    sp_rigid_mean(m, NULL, u, t, w, c);
     memcpy(m->x, saved, 3 * (size_t)nv * sizeof *saved);
     double tn = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
     double wn = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * rmax;
