@@ -376,6 +376,27 @@ int sp_solver_get(sprout_ctx *ctx, sp_solver **out)
     return SPROUT_OK;
 }
 
+double *sp_pool_get(sp_solver *s, int k, size_t n)
+{
+    double *b = s->pool[k];
+    if (b && s->pool_cap[k] >= n) {
+        s->pool[k] = NULL;
+        return b;
+    }
+    free(b);
+    s->pool[k] = NULL;
+    return malloc((n ? n : 1) * sizeof *b);
+}
+
+void sp_pool_put(sp_solver *s, int k, double *buf, size_t cap)
+{
+    if (!buf)
+        return;
+    free(s->pool[k]);
+    s->pool[k] = buf;
+    s->pool_cap[k] = cap;
+}
+
 void sp_solver_destroy(sp_solver **ps)
 {
     if (!ps || !*ps)
@@ -383,6 +404,8 @@ void sp_solver_destroy(sp_solver **ps)
     sp_linsys_destroy(&(*ps)->elastic);
     sp_linsys_destroy(&(*ps)->diffusion);
     sp_geom_free(&(*ps)->geom);
+    for (int k = 0; k < SP_NPOOL; k++)
+        free((*ps)->pool[k]);
     for (int k = 0; k < SP_NHIST; k++)
         free((*ps)->hist[k]);
     free(*ps);

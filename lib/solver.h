@@ -62,11 +62,21 @@ typedef struct sp_solver {
     int key_topo;
     int pins[6];        /* automatic pinned dofs, chosen once per topology */
     sp_geom geom;       /* the step's element geometry (element.h) */
+    /* the step's large work arrays, kept from step to step (so that a
+     * step does not map, fault in and return hundreds of MB) */
+#define SP_NPOOL 12
+    double *pool[SP_NPOOL];
+    size_t pool_cap[SP_NPOOL];
 #define SP_NHIST 4
     double *hist[SP_NHIST]; /* the last displacement increments, newest first: */
     int nhist, n_prev;      /* the next initial guess is their Galerkin combination */
 } sp_solver;
 int sp_solver_get(sprout_ctx *ctx, sp_solver **out);
+/* A work array of at least n doubles from slot k of the pool (NULL: out of
+ * memory); sp_pool_put gives one of cap doubles back (freeing the one the
+ * slot held). */
+double *sp_pool_get(sp_solver *s, int k, size_t n);
+void sp_pool_put(sp_solver *s, int k, double *buf, size_t cap);
 void sp_solver_destroy(sp_solver **s);
 
 #endif

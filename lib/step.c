@@ -25,20 +25,49 @@ typedef struct step_scratch {
     double *growth, *rrate, *vort, *resid;
 } step_scratch;
 
-static void scratch_free(step_scratch *s)
+/* The large arrays of the scratch, their pool slots (solver.h) and sizes. */
+#define S_NARR 10
+static void scratch_table(step_scratch *s, const sprout_mesh *m, double **ptr[S_NARR],
+                          size_t len[S_NARR])
 {
-    free(s->saved);
+    size_t ne = (size_t)m->ne, nv = (size_t)m->nv, nq = (size_t)sp_element_nqp(m->type);
+    double **p[S_NARR] = {&s->saved, &s->p, &s->q, &s->G, &s->eps,
+                          &s->u, &s->growth, &s->rrate, &s->vort, &s->resid};
+    size_t n[S_NARR] = {(size_t)m->nfields * nv, 3 * ne, 3 * ne, 9 * ne, 9 * ne * nq,
+                        3 * nv, 9 * ne, 9 * ne, 3 * ne, 9 * ne * nq};
+    for (int k = 0; k < S_NARR; k++)
+        ptr[k] = p[k], len[k] = n[k];
+}
+
+static int scratch_get(sp_solver *sv, step_scratch *s, const sprout_mesh *m)
+{
+    double **ptr[S_NARR];
+    size_t len[S_NARR];
+    scratch_table(s, m, ptr, len);
+    int ok = 1;
+    for (int k = 0; k < S_NARR; k++)
+        ok &= (*ptr[k] = sp_pool_get(sv, k, len[k])) != NULL;
+    s->saved_set = malloc(((size_t)m->nfields + 1) * sizeof *s->saved_set);
+    s->flags = malloc((size_t)m->ne + 1);
+    return ok && s->saved_set && s->flags;
+}
+
+/* Back to the pool: the step's own arrays, or (after take) the mesh's
+ * previous outputs, which have the same sizes. */
+static void scratch_put(sp_solver *sv, step_scratch *s, const sprout_mesh *m, int ne, int nv,
+                        int nfields)
+{
+    sprout_mesh dims = *m;
+    dims.ne = ne, dims.nv = nv, dims.nfields = nfields;
+    double **ptr[S_NARR];
+    size_t len[S_NARR];
+    scratch_table(s, &dims, ptr, len);
+    for (int k = 0; k < S_NARR; k++) {
+        sp_pool_put(sv, k, *ptr[k], len[k]);
+        *ptr[k] = NULL;
+    }
     free(s->saved_set);
     free(s->flags);
-    free(s->p);
-    free(s->q);
-    free(s->G);
-    free(s->eps);
-    free(s->u);
-    free(s->growth);
-    free(s->rrate);
-    free(s->vort);
-    free(s->resid);
 }
 
 static void restore_fields(sprout_mesh *m, const step_scratch *s, int nsaved)
@@ -61,11 +90,13 @@ static int check_fields(sprout_ctx *ctx, const sprout_mesh *m, int step)
     return SPROUT_OK;
 }
 
+/* the step's array becomes the mesh's; the mesh's old one (or NULL) goes
+ * back to the pool with the scratch */
 static void take(double **dst, double **src)
 {
-    free(*dst);
+    double *old = *dst;
     *dst = *src;
-    *src = NULL;
+    *src = old;
 }
 
 static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
@@ -79,20 +110,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     sp_solver *solver;
     if ((rc = sp_solver_get(ctx, &solver)))
         return rc;
-    s.saved = malloc((size_t)nsaved * nv * sizeof *s.saved);
-    s.saved_set = malloc((size_t)nsaved * sizeof *s.saved_set);
-    s.flags = malloc((size_t)ne);
-    s.p = malloc((size_t)3 * ne * sizeof(double));
-    s.q = malloc((size_t)3 * ne * sizeof(double));
-    s.G = malloc((size_t)9 * ne * sizeof(double));
-    s.eps = malloc((size_t)9 * ne * nq * sizeof(double));
-    s.u = malloc((size_t)3 * nv * sizeof(double));
-    s.growth = malloc((size_t)9 * ne * sizeof(double));
-    s.rrate = malloc((size_t)9 * ne * sizeof(double));
-    s.vort = malloc((size_t)3 * ne * sizeof(double));
-    s.resid = malloc((size_t)9 * ne * nq * sizeof(double));
-    if (!s.saved || !s.saved_set || !s.flags || !s.p || !s.q || !s.G || !s.eps || !s.u ||
-        !s.growth || !s.rrate || !s.vort || !s.resid) {
+    if (!scratch_get(solver, &s, m)) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in step %d", step);
         goto done;
     }
@@ -297,7 +315,7 @@ refine_failed : {
 fail:
     restore_fields(m, &s, nsaved);
 done:
-    scratch_free(&s);
+    scratch_put(solver, &s, m, ne, nv, nsaved);
     return rc;
 }
 

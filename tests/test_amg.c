@@ -10,7 +10,8 @@
  *   test_amg bench [res ...]      timings at sphere resolutions (default
  *                                 9 13 17 22) and, with `cholmod` among the
  *                                 arguments, the CHOLMOD factorization too;
- *                                 theta=X sweeps=N coarse=N set AMG options
+ *                                 theta=X sweeps=N coarse=N smooth=0|1 set AMG
+ *                                 options
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -544,6 +545,8 @@ int main(int argc, char **argv)
                 o.sweeps = atoi(argv[i] + 7);
             else if (strncmp(argv[i], "coarse=", 7) == 0)
                 o.coarse_max = atoi(argv[i] + 7);
+            else if (strncmp(argv[i], "smooth=", 7) == 0)
+                o.smooth_p = atoi(argv[i] + 7);
             else
                 res[nres++] = atoi(argv[i]);
         }
