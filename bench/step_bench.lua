@@ -58,8 +58,8 @@ end
 local results = {}
 for _, p in ipairs { "direct", "stale", "amg" } do results[p] = run_path(p, res, steps) end
 local r = results.stale
-print(string.format("sphere resolution %d: %d vertices, %d tets; %d steps per solver path; first step (symbolic analysis, first factor) apart",
-  res, r.nv, r.ne, steps))
+print(string.format("sphere resolution %d: %d vertices, %d tets; %d steps per solver path; first step (symbolic analysis, first factor) apart; %d threads",
+  res, r.nv, r.ne, steps, sprout.threads()))
 print(string.format("%-12s %12s %14s %14s %14s", "phase", "first (stale)", "fresh Cholesky", "stale Cholesky", "stale AMG"))
 for _, c in ipairs(cols) do
   print(string.format("%-12s %10.4f s %12.4f s %12.4f s %12.4f s", c:sub(3), r.first[c], median(results.direct.rows[c]),

@@ -51,6 +51,11 @@ typedef struct sprout_mesh sprout_mesh;
 int sprout_ctx_create(sprout_ctx **out);
 void sprout_ctx_destroy(sprout_ctx **ctx);
 
+/* Threads the engine's parallel loops use: OpenMP's (OMP_NUM_THREADS, by
+ * default one per core), 1 in a build without OpenMP. Results do not
+ * depend on it: every sum is taken in the same order for any count. */
+int sprout_threads(void);
+
 /* The message of the last failed call on this context ("" if none). */
 const char *sprout_errmsg(const sprout_ctx *ctx);
 /* The code of the last failed call (SPROUT_OK if none). */

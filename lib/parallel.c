@@ -5,6 +5,9 @@
 #include <stdlib.h>
 
 #include "parallel.h"
+#include "sprout.h"
+
+int sprout_threads(void) { return sp_par_threads(); }
 
 int sp_par_threads(void)
 {

@@ -1026,6 +1026,13 @@ static int l_peak_memory(lua_State *L)
     return 1;
 }
 
+/* sprout.threads() -> threads of the engine's parallel loops */
+static int l_threads(lua_State *L)
+{
+    lua_pushinteger(L, sprout_threads());
+    return 1;
+}
+
 /* sprout.clock() -> monotonic seconds, for timing in scripts */
 static int l_clock(lua_State *L)
 {
@@ -1090,6 +1097,7 @@ static const luaL_Reg module_fns[] = {
     {"option_help", l_option_help},
     {"run", l_run},
     {"peak_memory", l_peak_memory},
+    {"threads", l_threads},
     {"clock", l_clock},
     {NULL, NULL}};
 
