@@ -40,7 +40,7 @@ typedef struct bsr {
  * (hybrid Gauss-Seidel). The partition depends on the matrix only, so the
  * V-cycle is the same operator for any number of threads. */
 #define SP_AMG_PARTS 8
-#define SP_AMG_PART_ROWS 64
+#define SP_AMG_PART_ROWS 512
 
 typedef struct amg_level {
     bsr A;
