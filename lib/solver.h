@@ -64,7 +64,7 @@ typedef struct sp_solver {
     sp_geom geom;       /* the step's element geometry (element.h) */
     /* the step's large work arrays, kept from step to step (so that a
      * step does not map, fault in and return hundreds of MB) */
-#define SP_NPOOL 12
+#define SP_NPOOL 10
     double *pool[SP_NPOOL];
     size_t pool_cap[SP_NPOOL];
 #define SP_NHIST 4

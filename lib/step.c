@@ -17,36 +17,36 @@
 #include "polarity.h"
 #include "solver.h"
 
+/* The large arrays of the scratch come from the context's pool
+ * (solver.h), slot k for array k of scratch_slot, and go back to it. */
+#define S_NARR 10
 typedef struct step_scratch {
     double *saved;          /* nfields * nv: morphogens before the step */
     int *saved_set;
     unsigned char *flags;
     double *p, *q, *G, *eps, *u;
     double *growth, *rrate, *vort, *resid;
+    size_t len[S_NARR];     /* doubles in array k (the step's mesh sizes) */
 } step_scratch;
+_Static_assert(S_NARR <= SP_NPOOL, "the step's arrays need a pool slot each");
 
-/* The large arrays of the scratch, their pool slots (solver.h) and sizes. */
-#define S_NARR 10
-static void scratch_table(step_scratch *s, const sprout_mesh *m, double **ptr[S_NARR],
-                          size_t len[S_NARR])
+static double **scratch_slot(step_scratch *s, int k)
 {
-    size_t ne = (size_t)m->ne, nv = (size_t)m->nv, nq = (size_t)sp_element_nqp(m->type);
-    double **p[S_NARR] = {&s->saved, &s->p, &s->q, &s->G, &s->eps,
-                          &s->u, &s->growth, &s->rrate, &s->vort, &s->resid};
-    size_t n[S_NARR] = {(size_t)m->nfields * nv, 3 * ne, 3 * ne, 9 * ne, 9 * ne * nq,
-                        3 * nv, 9 * ne, 9 * ne, 3 * ne, 9 * ne * nq};
-    for (int k = 0; k < S_NARR; k++)
-        ptr[k] = p[k], len[k] = n[k];
+    double **slot[S_NARR] = {&s->saved, &s->p,      &s->q,     &s->G,    &s->eps,
+                             &s->u,     &s->growth, &s->rrate, &s->vort, &s->resid};
+    return slot[k];
 }
 
 static int scratch_get(sp_solver *sv, step_scratch *s, const sprout_mesh *m)
 {
-    double **ptr[S_NARR];
-    size_t len[S_NARR];
-    scratch_table(s, m, ptr, len);
+    size_t ne = (size_t)m->ne, nv = (size_t)m->nv, nq = (size_t)sp_element_nqp(m->type);
+    size_t len[S_NARR] = {(size_t)m->nfields * nv, 3 * ne, 3 * ne, 9 * ne, 9 * ne * nq,
+                          3 * nv, 9 * ne, 9 * ne, 3 * ne, 9 * ne * nq};
     int ok = 1;
-    for (int k = 0; k < S_NARR; k++)
-        ok &= (*ptr[k] = sp_pool_get(sv, k, len[k])) != NULL;
+    for (int k = 0; k < S_NARR; k++) {
+        s->len[k] = len[k];
+        ok &= (*scratch_slot(s, k) = sp_pool_get(sv, k, len[k])) != NULL;
+    }
     s->saved_set = malloc(((size_t)m->nfields + 1) * sizeof *s->saved_set);
     s->flags = malloc((size_t)m->ne + 1);
     return ok && s->saved_set && s->flags;
@@ -54,17 +54,11 @@ static int scratch_get(sp_solver *sv, step_scratch *s, const sprout_mesh *m)
 
 /* Back to the pool: the step's own arrays, or (after take) the mesh's
  * previous outputs, which have the same sizes. */
-static void scratch_put(sp_solver *sv, step_scratch *s, const sprout_mesh *m, int ne, int nv,
-                        int nfields)
+static void scratch_put(sp_solver *sv, step_scratch *s)
 {
-    sprout_mesh dims = *m;
-    dims.ne = ne, dims.nv = nv, dims.nfields = nfields;
-    double **ptr[S_NARR];
-    size_t len[S_NARR];
-    scratch_table(s, &dims, ptr, len);
     for (int k = 0; k < S_NARR; k++) {
-        sp_pool_put(sv, k, *ptr[k], len[k]);
-        *ptr[k] = NULL;
+        sp_pool_put(sv, k, *scratch_slot(s, k), s->len[k]);
+        *scratch_slot(s, k) = NULL;
     }
     free(s->saved_set);
     free(s->flags);
@@ -315,7 +309,7 @@ refine_failed : {
 fail:
     restore_fields(m, &s, nsaved);
 done:
-    scratch_put(solver, &s, m, ne, nv, nsaved);
+    scratch_put(solver, &s);
     return rc;
 }
 
