@@ -167,21 +167,28 @@ static int constraints_remove_rigid(const sprout_mesh *m)
     return 1;
 }
 
-/* The sums of sp_rigid_mean over elements [lo, hi): volume, volume x mean
- * u, volume x mean x, volume x vorticity. */
-static void rigid_sums(const sprout_mesh *m, const sp_geom *geom, const double *u, int lo, int hi,
-                       double s[10])
+typedef struct rigid_args {
+    const sprout_mesh *m;
+    const sp_geom *geom;
+    const double *u;
+} rigid_args;
+
+/* The sums of sp_rigid_mean over elements [lo, hi) (sp_par_sum): volume,
+ * volume x mean u, volume x mean x, volume x vorticity. */
+static void rigid_sums(void *ud, int lo, int hi, double s[10])
 {
+    const rigid_args *r = ud;
+    const sprout_mesh *m = r->m;
     for (int k = 0; k < 10; k++)
         s[k] = 0;
     for (int e = lo; e < hi; e++) {
         double H[9], ve = sp_element_volume(m, e);
         const int *ce = &m->conn[m->type * e];
-        sp_elastic_gradient(m, geom, e, u, H);
+        sp_elastic_gradient(m, r->geom, e, r->u, H);
         /* P1: the volume mean of u and x over a tet is the vertex mean */
         for (int a = 0; a < m->type; a++)
             for (int k = 0; k < 3; k++) {
-                s[1 + k] += ve * u[3 * ce[a] + k] / m->type;
+                s[1 + k] += ve * r->u[3 * ce[a] + k] / m->type;
                 s[4 + k] += ve * m->x[3 * ce[a] + k] / m->type;
             }
         s[7] += ve * 0.5 * (H[7] - H[5]);
@@ -194,30 +201,9 @@ static void rigid_sums(const sprout_mesh *m, const sp_geom *geom, const double *
 void sp_rigid_mean(const sprout_mesh *m, const sp_geom *geom, const double *u, double t[3],
                    double w[3], double c[3])
 {
-    /* fixed chunks, added in order: the same sums for any thread count */
-    int nc = (m->ne + SP_PAR_CHUNK - 1) / SP_PAR_CHUNK;
-    double stack[10 * 64], *part = nc <= 64 ? stack : malloc((size_t)nc * 10 * sizeof *part);
-    double S[10] = {0};
-    if (!part) {
-        for (int ch = 0; ch < nc; ch++) {
-            double s[10];
-            int lo = ch * SP_PAR_CHUNK, hi = lo + SP_PAR_CHUNK < m->ne ? lo + SP_PAR_CHUNK : m->ne;
-            rigid_sums(m, geom, u, lo, hi, s);
-            for (int k = 0; k < 10; k++)
-                S[k] += s[k];
-        }
-    } else {
-        SP_PRAGMA(omp parallel for schedule(static) if (m->ne >= SP_PAR_MIN))
-        for (int ch = 0; ch < nc; ch++) {
-            int lo = ch * SP_PAR_CHUNK, hi = lo + SP_PAR_CHUNK < m->ne ? lo + SP_PAR_CHUNK : m->ne;
-            rigid_sums(m, geom, u, lo, hi, part + 10 * (size_t)ch);
-        }
-        for (int ch = 0; ch < nc; ch++)
-            for (int k = 0; k < 10; k++)
-                S[k] += part[10 * (size_t)ch + k];
-        if (part != stack)
-            free(part);
-    }
+    rigid_args r = {m, geom, u};
+    double S[10];
+    sp_par_sum(m->ne, 10, rigid_sums, &r, S);
     for (int k = 0; k < 3; k++) {
         t[k] = S[1 + k] / S[0];
         c[k] = S[4 + k] / S[0];

@@ -26,10 +26,14 @@
 /* "#pragma omp parallel for" over n items, serial when n is small */
 #define SP_PAR_FOR(n) SP_PRAGMA(omp parallel for schedule(static) if ((n) >= SP_PAR_MIN))
 
-/* Threads the engine uses (1 without OpenMP). */
-int sp_par_threads(void);
+/* The deterministic sum: fn(ud, lo, hi, out) writes `width` partial sums
+ * (width <= SP_PAR_MAX_WIDTH) of items [lo, hi) for each chunk of
+ * SP_PAR_CHUNK items, in parallel; total[k] adds them in chunk order. */
+#define SP_PAR_MAX_WIDTH 16
+typedef void (*sp_chunk_sum_fn)(void *ud, int lo, int hi, double *out);
+void sp_par_sum(int n, int width, sp_chunk_sum_fn fn, void *ud, double *total);
 
-/* sum_i a[i] b[i] and sum_i a[i]^2, chunked as above */
+/* sum_i a[i] b[i] (sp_par_sum) */
 double sp_par_dot(const double *a, const double *b, int n);
 /* x += alpha p; r -= alpha q; returns r . r (the CG update, fused) */
 double sp_par_cg_update(double *x, double *r, const double *p, const double *q, double alpha,
