@@ -79,7 +79,7 @@ int sp_geom_update(const sprout_mesh *m, sp_geom *g, int *oom)
     }
     int bad = m->ne;
     double *G = g->g;
-    SP_PRAGMA(omp parallel for schedule(static) if (m->ne >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel for schedule(static) reduction(min : bad) if (m->ne >= SP_PAR_MIN))
     for (int e = 0; e < m->ne; e++) {
         const int *c = &m->conn[4 * e];
         const double *X[4] = {&m->x[3 * c[0]], &m->x[3 * c[1]], &m->x[3 * c[2]], &m->x[3 * c[3]]};
@@ -90,10 +90,8 @@ int sp_geom_update(const sprout_mesh *m, sp_geom *g, int *oom)
         for (int a = 0; a < 4; a++)
             for (int k = 0; k < 3; k++)
                 ge[1 + 3 * a + k] = dN[a][k];
-        if (!(V > 0)) {
-            SP_PRAGMA(omp critical(sp_geom_bad))
+        if (!(V > 0))
             bad = e < bad ? e : bad;
-        }
     }
     g->ne = m->ne;
     return bad < m->ne ? bad : -1;

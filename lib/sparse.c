@@ -187,7 +187,7 @@ done:
 int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud)
 {
     int bad = p->ne;
-    SP_PRAGMA(omp parallel if (p->ne >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel reduction(min : bad) if (p->ne >= SP_PAR_MIN))
     for (int c = 0; c < p->ncolours; c++) {
         /* the overflow colour is one work item: its chunks in order */
         int serial = c == SP_COLOUR_SERIAL;
@@ -199,10 +199,8 @@ int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud)
                 int lo, hi;
                 sp_chunk_range(p, p->chunks[kk], &lo, &hi);
                 for (int e = lo; e < hi; e++)
-                    if (fn(ud, e)) {
-                        SP_PRAGMA(omp critical(sp_foreach_bad))
+                    if (fn(ud, e))
                         bad = e < bad ? e : bad;
-                    }
             }
         }
     }

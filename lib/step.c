@@ -200,7 +200,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
      * parallel; the lowest inverting element is the one reported */
     double maxr = 0;
     int retain = SP_OPT(ctx, SP_OPT_RETENTION) > 0, inv = ne;
-    SP_PRAGMA(omp parallel for schedule(static) reduction(max : maxr) if (ne >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel for schedule(static) reduction(max : maxr) reduction(min : inv) if (ne >= SP_PAR_MIN))
     for (int e = 0; e < ne; e++) {
         double H[9], F[9], Q[9], R[9];
         sp_elastic_gradient(m, geom, e, s.u, H);
@@ -210,7 +210,6 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
          * needed when strain is retained */
         int inverted = retain ? sp_polar_rotation(F, Q) != 0 : !(sp_mat3_det(F) > 0);
         if (inverted) {
-            SP_PRAGMA(omp critical(sp_step_inv))
             inv = e < inv ? e : inv;
             continue;
         }
@@ -253,12 +252,10 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     for (int i = 0; i < 3 * nv; i++)
         m->x[i] += s.u[i];
     int flat = ne;
-    SP_PRAGMA(omp parallel for schedule(static) if (ne >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel for schedule(static) reduction(min : flat) if (ne >= SP_PAR_MIN))
     for (int e = 0; e < ne; e++)
-        if (!(sp_element_volume(m, e) > 0)) {
-            SP_PRAGMA(omp critical(sp_step_flat))
+        if (!(sp_element_volume(m, e) > 0))
             flat = e < flat ? e : flat;
-        }
     if (flat < ne) {
         double V = sp_element_volume(m, flat);
         for (int i = 0; i < 3 * nv; i++)
