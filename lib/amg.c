@@ -109,49 +109,14 @@ static int bsr_alloc(bsr *a, int nr, int nc, int br, int bc, size_t nnzb)
 
 /* ------------------------------------------------------------ kernels */
 
-/* y = A x (add = 0) or y += A x (add = 1) on block rows [lo, hi); the
- * block sizes are compile-time after inlining (the parallel loop is
- * outside, in spmv_any, so that OpenMP's outlining keeps them constant) */
-SP_INLINE void spmv_rows(const bsr *A, const double *x, double *y, int lo, int hi, int br, int bc,
-                         int add)
+static void bsr_spmv(const bsr *A, const double *x, double *y)
 {
-    for (int I = lo; I < hi; I++) {
-        double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-        for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
-            const double *blk = A->v + (size_t)q * br * bc, *xj = x + (size_t)A->ci[q] * bc;
-            for (int i = 0; i < br; i++)
-                for (int k = 0; k < bc; k++)
-                    s[i] += blk[i * bc + k] * xj[k];
-        }
-        for (int i = 0; i < br; i++)
-            y[(size_t)I * br + i] = add ? y[(size_t)I * br + i] + s[i] : s[i];
-    }
+    sp_bsr_spmv(A->nr, A->rp, A->ci, A->v, A->br, A->bc, x, y, 0);
 }
-
-#define SP_SPMV_ROWS 256
-static void spmv_any(const bsr *A, const double *x, double *y, int add)
+static void bsr_spmv_add(const bsr *A, const double *x, double *y)
 {
-    int br = A->br, bc = A->bc, nchunk = (A->nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;
-    SP_PRAGMA(omp parallel for schedule(static) if (A->nr * br >= SP_PAR_MIN))
-    for (int c = 0; c < nchunk; c++) {
-        int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < A->nr ? lo + SP_SPMV_ROWS : A->nr;
-        if (br == 3 && bc == 3)
-            spmv_rows(A, x, y, lo, hi, 3, 3, add);
-        else if (br == 6 && bc == 6)
-            spmv_rows(A, x, y, lo, hi, 6, 6, add);
-        else if (br == 3 && bc == 6)
-            spmv_rows(A, x, y, lo, hi, 3, 6, add);
-        else if (br == 6 && bc == 3)
-            spmv_rows(A, x, y, lo, hi, 6, 3, add);
-        else if (br == 1 && bc == 1)
-            spmv_rows(A, x, y, lo, hi, 1, 1, add);
-        else
-            spmv_rows(A, x, y, lo, hi, br, bc, add); /* br <= 8 */
-    }
+    sp_bsr_spmv(A->nr, A->rp, A->ci, A->v, A->br, A->bc, x, y, 1);
 }
-
-static void bsr_spmv(const bsr *A, const double *x, double *y) { spmv_any(A, x, y, 0); }
-static void bsr_spmv_add(const bsr *A, const double *x, double *y) { spmv_any(A, x, y, 1); }
 
 /* s -= A_q x_J over the entries [q0, q1) of a row */
 SP_INLINE void row_sub(const bsr *A, int q0, int q1, const double *x, double *s, int bs)

@@ -2,6 +2,10 @@
  * sparse.c: the block sparsity pattern, scatter map and element colouring
  * (see sparse.h).
  */
+#if defined(__GNUC__) && !defined(__clang__) && !defined(__OPTIMIZE_SIZE__)
+/* the small dense block loops of the matvec want complete unrolling */
+#pragma GCC optimize("O3")
+#endif
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -253,42 +257,54 @@ double *sp_pattern_diag(const sp_pattern *p, double *values, int d)
     return values + (size_t)p->dpos[v] * p->bs * p->bs + (size_t)i * p->bs + i;
 }
 
+/* y = A x (add = 0) or y += A x (add = 1) on block rows [lo, hi); the
+ * block sizes are compile-time after inlining (the parallel loop is
+ * outside, in sp_bsr_spmv, so that OpenMP's outlining keeps them constant) */
+#if defined(__GNUC__)
+#define SP_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define SP_ALWAYS_INLINE static inline
+#endif
+SP_ALWAYS_INLINE void spmv_rows(const int *rp, const int *ci, const double *v, const double *x,
+                                double *y, int lo, int hi, int br, int bc, int add)
+{
+    for (int I = lo; I < hi; I++) {
+        double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        for (int q = rp[I]; q < rp[I + 1]; q++) {
+            const double *blk = v + (size_t)q * br * bc, *xj = x + (size_t)ci[q] * bc;
+            for (int i = 0; i < br; i++)
+                for (int k = 0; k < bc; k++)
+                    s[i] += blk[i * bc + k] * xj[k];
+        }
+        for (int i = 0; i < br; i++)
+            y[(size_t)I * br + i] = add ? y[(size_t)I * br + i] + s[i] : s[i];
+    }
+}
+
+#define SP_SPMV_ROWS 256
+void sp_bsr_spmv(int nr, const int *rp, const int *ci, const double *v, int br, int bc,
+                 const double *x, double *y, int add)
+{
+    int nchunk = (nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;
+    SP_PRAGMA(omp parallel for schedule(static) if (nr * br >= SP_PAR_MIN))
+    for (int c = 0; c < nchunk; c++) {
+        int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < nr ? lo + SP_SPMV_ROWS : nr;
+        if (br == 3 && bc == 3)
+            spmv_rows(rp, ci, v, x, y, lo, hi, 3, 3, add);
+        else if (br == 6 && bc == 6)
+            spmv_rows(rp, ci, v, x, y, lo, hi, 6, 6, add);
+        else if (br == 3 && bc == 6)
+            spmv_rows(rp, ci, v, x, y, lo, hi, 3, 6, add);
+        else if (br == 6 && bc == 3)
+            spmv_rows(rp, ci, v, x, y, lo, hi, 6, 3, add);
+        else if (br == 1 && bc == 1)
+            spmv_rows(rp, ci, v, x, y, lo, hi, 1, 1, add);
+        else
+            spmv_rows(rp, ci, v, x, y, lo, hi, br, bc, add); /* br <= 8 */
+    }
+}
+
 void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y)
 {
-    int nv = p->nv;
-    if (p->bs == 3) {
-        SP_PAR_FOR(nv)
-        for (int v = 0; v < nv; v++) {
-            double s0 = 0, s1 = 0, s2 = 0;
-            for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
-                const double *b = values + (size_t)q * 9, *xj = x + 3 * (size_t)p->ci[q];
-                s0 += b[0] * xj[0] + b[1] * xj[1] + b[2] * xj[2];
-                s1 += b[3] * xj[0] + b[4] * xj[1] + b[5] * xj[2];
-                s2 += b[6] * xj[0] + b[7] * xj[1] + b[8] * xj[2];
-            }
-            y[3 * v] = s0, y[3 * v + 1] = s1, y[3 * v + 2] = s2;
-        }
-    } else if (p->bs == 1) {
-        SP_PAR_FOR(nv)
-        for (int v = 0; v < nv; v++) {
-            double s = 0;
-            for (int q = p->rp[v]; q < p->rp[v + 1]; q++)
-                s += values[q] * x[p->ci[q]];
-            y[v] = s;
-        }
-    } else {
-        int bs = p->bs;
-        SP_PAR_FOR(nv)
-        for (int v = 0; v < nv; v++) {
-            double s[8] = {0};
-            for (int q = p->rp[v]; q < p->rp[v + 1]; q++) {
-                const double *b = values + (size_t)q * bs * bs, *xj = x + (size_t)bs * p->ci[q];
-                for (int i = 0; i < bs; i++)
-                    for (int k = 0; k < bs; k++)
-                        s[i] += b[i * bs + k] * xj[k];
-            }
-            for (int i = 0; i < bs; i++)
-                y[(size_t)bs * v + i] = s[i];
-        }
-    }
+    sp_bsr_spmv(p->nv, p->rp, p->ci, values, p->bs, p->bs, x, y, 0);
 }

@@ -62,6 +62,11 @@ void sp_pattern_add(const sp_pattern *p, int e, const double *Ke, double *values
                     const unsigned char *skip);
 /* the diagonal entry of dof d */
 double *sp_pattern_diag(const sp_pattern *p, double *values, int d);
+/* y = A x (add = 0) or y += A x (add = 1) for a block CSR matrix of nr
+ * block rows with br x bc row-major blocks (br, bc <= 8), parallel over
+ * rows: the one matvec kernel of the pattern and of the AMG levels */
+void sp_bsr_spmv(int nr, const int *rp, const int *ci, const double *v, int br, int bc,
+                 const double *x, double *y, int add);
 /* y = A x (parallel over rows) */
 void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y);
 
