@@ -1104,12 +1104,9 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
                                                  l);
             goto fail;
         }
-        if (level_parts(L))
-            goto oom;
         g->st.t_smooth_p += sp_now() - t;
         if (L->n <= g->opt.coarse_max || l + 1 >= maxlev)
-            break;
-        /* the smoother's l1 diagonal, once P is smoothed (below) */
+            break; /* the coarsest level: solved densely, never smoothed */
         t = sp_now();
         int na = 0;
         agg = malloc((size_t)(L->A.nr > 0 ? L->A.nr : 1) * sizeof *agg);
@@ -1135,7 +1132,8 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
             L->P = Pt;
             memset(&Pt, 0, sizeof Pt);
         }
-        if (L->nparts > 1 && (drc = level_diag(L, 1)))
+        /* the smoother's partition and l1 diagonal, now that P is smoothed */
+        if (level_parts(L) || (L->nparts > 1 && level_diag(L, 1)))
             goto oom;
         g->st.t_smooth_p += sp_now() - t;
         t = sp_now();
@@ -1183,7 +1181,7 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
         nnzs += (double)st->nnz[k];
         ns += L->n;
         st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + bsr_bytes(&L->R) +
-                     3 * (size_t)L->A.nr * sizeof(int) +
+                     (L->qs ? 3 * (size_t)L->A.nr * sizeof(int) : 0) +
                      (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(double)) +
                      3 * (size_t)L->n * sizeof(double);
     }

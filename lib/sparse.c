@@ -50,7 +50,8 @@ static int colour_chunks(const sprout_mesh *m, sp_pattern *p)
         goto done;
     int ncol = 0;
     for (int k = 0; k < nch; k++) {
-        int lo = k * SP_CHUNK_ELEMS, hi = lo + SP_CHUNK_ELEMS < ne ? lo + SP_CHUNK_ELEMS : ne;
+        int lo, hi;
+        sp_chunk_range(p, k, &lo, &hi);
         uint64_t used[SP_COLOUR_WORDS] = {0};
         for (int e = lo; e < hi; e++)
             for (int a = 0; a < npe; a++) {
