@@ -1276,14 +1276,6 @@ void sp_amg_matvec(const sp_amg *g, const double *x, double *y)
     permute(g, g->wx, y, 0);
 }
 
-static double dotp(const double *a, const double *b, int n)
-{
-    double s = 0;
-    for (int i = 0; i < n; i++)
-        s += a[i] * b[i];
-    return s;
-}
-
 int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const double *b, double *x, double tol,
                int maxit, int *its, double *relres)
 {
@@ -1293,7 +1285,7 @@ int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const double *b, double *x, dou
     if (!w)
         return sp_error(ctx, SPROUT_ENOMEM, "amg: out of memory in CG");
     double *r = w, *z = r + n, *p = z + n, *q = p + n;
-    double bn = sqrt(dotp(b, b, n));
+    double bn = sqrt(sp_par_dot(b, b, n));
     if (bn == 0) {
         memset(x, 0, (size_t)n * sizeof *x);
         *relres = 0;
@@ -1303,27 +1295,21 @@ int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const double *b, double *x, dou
     sp_amg_matvec(g, x, q);
     for (int i = 0; i < n; i++)
         r[i] = b[i] - q[i];
-    double res = sqrt(dotp(r, r, n)) / bn;
+    double res = sqrt(sp_par_dot(r, r, n)) / bn;
     int rc = SPROUT_OK;
     if (res > tol) {
         sp_amg_apply(g, r, z);
         memcpy(p, z, (size_t)n * sizeof *p);
-        double rz = dotp(r, z, n);
+        double rz = sp_par_dot(r, z, n);
         for (int it = 1; it <= maxit; it++) {
             sp_amg_matvec(g, p, q);
-            double pq = dotp(p, q, n);
+            double pq = sp_par_dot(p, q, n);
             if (!(pq > 0)) {
                 rc = sp_error(ctx, SPROUT_ESOLVE, "amg: CG broke down (p.Ap = %g)", pq);
                 break;
             }
-            double alpha = rz / pq, rr = 0;
-            for (int i = 0; i < n; i++) {
-                x[i] += alpha * p[i];
-                r[i] -= alpha * q[i];
-                rr += r[i] * r[i];
-            }
             *its = it;
-            res = sqrt(rr) / bn;
+            res = sqrt(sp_par_cg_update(x, r, p, q, rz / pq, n)) / bn;
             if (!(res == res)) {
                 rc = sp_error(ctx, SPROUT_ESOLVE, "amg: CG produced non-finite values");
                 break;
@@ -1331,16 +1317,15 @@ int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const double *b, double *x, dou
             if (res <= tol)
                 break;
             sp_amg_apply(g, r, z);
-            double rz1 = dotp(r, z, n);
-            for (int i = 0; i < n; i++)
-                p[i] = z[i] + rz1 / rz * p[i];
+            double rz1 = sp_par_dot(r, z, n);
+            sp_par_xpby(z, rz1 / rz, p, n);
             rz = rz1;
         }
     }
     sp_amg_matvec(g, x, q);
     for (int i = 0; i < n; i++)
         r[i] = b[i] - q[i];
-    *relres = sqrt(dotp(r, r, n)) / bn;
+    *relres = sqrt(sp_par_dot(r, r, n)) / bn;
     free(w);
     if (!rc && !(*relres <= tol))
         rc = sp_error(ctx, SPROUT_ESOLVE, "amg: CG reached relative residual %.3g > %.3g in %d "
