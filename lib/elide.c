@@ -62,6 +62,17 @@ static double quality(const double *X, const int *c)
     return sp_tet_quality(&X[3 * c[0]], &X[3 * c[1]], &X[3 * c[2]], &X[3 * c[3]]);
 }
 
+/* Does the tetrahedron cc have both a and b among its vertices? */
+static int has_edge(const int *cc, int a, int b)
+{
+    int hasa = 0, hasb = 0;
+    for (int k = 0; k < 4; k++) {
+        hasa |= cc[k] == a;
+        hasb |= cc[k] == b;
+    }
+    return hasa && hasb;
+}
+
 static void sort_n(int *v, int n)
 {
     for (int i = 1; i < n; i++)
@@ -338,12 +349,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
         memcpy(&X[3 * a], p, sizeof p);
         for (int i = 0; i < nst && ok; i++) {
             const int *cc = &C[4 * st[i]];
-            int hasa = 0, hasb = 0;
-            for (int k = 0; k < 4; k++) {
-                hasa |= cc[k] == a;
-                hasb |= cc[k] == b;
-            }
-            if (hasa && hasb)
+            if (has_edge(cc, a, b))
                 continue;
             int *q = NULL;
             for (int k = 0; k < 4; k++) {
@@ -382,12 +388,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
         /* no orphaned vertex: every vertex of a removed element keeps one */
         for (int i = 0; i < nst && ok; i++) {
             const int *cc = &C[4 * st[i]];
-            int hasa = 0, hasb = 0;
-            for (int k = 0; k < 4; k++) {
-                hasa |= cc[k] == a;
-                hasb |= cc[k] == b;
-            }
-            if (!(hasa && hasb))
+            if (!has_edge(cc, a, b))
                 continue;
             for (int k = 0; k < 4 && ok; k++) {
                 int v = cc[k];
@@ -451,12 +452,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
         /* accept */
         for (int i = 0; i < nst; i++) {
             int *cc = &C[4 * st[i]];
-            int hasa = 0, hasb = 0;
-            for (int k = 0; k < 4; k++) {
-                hasa |= cc[k] == a;
-                hasb |= cc[k] == b;
-            }
-            if (hasa && hasb)
+            if (has_edge(cc, a, b))
                 alive[st[i]] = 0;
             else
                 for (int k = 0; k < 4; k++)
