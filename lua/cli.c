@@ -19,22 +19,15 @@
 #include "sprout.h"
 
 int luaopen_sprout(lua_State *L);
-
-static int traceback(lua_State *L)
-{
-    const char *msg = lua_tostring(L, 1);
-    if (!msg)
-        msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
-    luaL_traceback(L, L, msg, 1);
-    return 1;
-}
+/* lua_sprout.c: the binding's message handler (error + traceback) */
+int sprout_lua_traceback(lua_State *L);
 
 /* Call the function on top of the stack (with nargs below it) under a
  * traceback; print the error and return 1 on failure. */
 static int docall(lua_State *L, int nargs, int nres)
 {
     int base = lua_gettop(L) - nargs;
-    lua_pushcfunction(L, traceback);
+    lua_pushcfunction(L, sprout_lua_traceback);
     lua_insert(L, base);
     int status = lua_pcall(L, nargs, nres, base);
     lua_remove(L, base);

@@ -801,7 +801,9 @@ typedef struct interaction_ud {
     int fn_ref, mesh_ref;
 } interaction_ud;
 
-static int traceback(lua_State *L)
+/* The message handler of every protected call (the CLI's too): the error
+ * with a traceback, also for error objects that are not strings. */
+int sprout_lua_traceback(lua_State *L)
 {
     const char *msg = lua_tostring(L, 1);
     if (!msg)
@@ -819,7 +821,7 @@ static int call_interaction(void *vud, sprout_ctx *ctx, sprout_mesh *m, double t
     interaction_ud *ud = vud;
     lua_State *L = ud->L;
     int top = lua_gettop(L);
-    lua_pushcfunction(L, traceback);
+    lua_pushcfunction(L, sprout_lua_traceback);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ud->fn_ref);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ud->mesh_ref);
     lua_pushnumber(L, t);
