@@ -7,8 +7,8 @@
 -- Growth: KPAR = KPAR2 = KPER = 1, nu = 0 as in the paper's curves.
 -- Run: dt 0.1 (10% per step, the paper's limit), to t = 1 (10 steps);
 -- exponential mode, so the radius is e^t exactly whatever dt.
--- Cost: measured with `build/sprout run models/fig06a_sphere_uniform.lua`:
--- see the header of models/README.md for the table.
+-- Cost: 2,397 vertices, 10 steps, 0.45 s (wall time of `build/sprout run`,
+-- two threads, output every step).
 local sprout = require "sprout"
 
 return {

@@ -7,6 +7,7 @@
 -- mesh size (2,397 vertices), 0.31% at 10,081 (tests/lua/fig06_exact.lua).
 -- Start: unit sphere, resolution 6 (2,397 vertices, 11,400 tets).
 -- Run: dt 0.1 (at most 10% growth per step), to t = 1 (10 steps).
+-- Cost: 0.60 s (wall time of `build/sprout run`, two threads, output every step).
 local sprout = require "sprout"
 
 return {

@@ -13,7 +13,7 @@
 -- from the centre rises from 1.73 to 3.05; RMS |vorticity| 0.33 of the RMS
 -- growth rate (fig06b's rule on a 2,397-vertex sphere: 0.017, which is
 -- discretisation noise).
--- Cost: 729 vertices, 15 steps, about 1 s.
+-- Cost: 729 vertices, 15 steps, 0.38 s.
 local sprout = require "sprout"
 
 return {

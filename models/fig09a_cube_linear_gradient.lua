@@ -12,7 +12,7 @@
 -- Measured (tests/lua/scenes_isotropic.lua): right/left face height ratio
 -- 6.6; max |residual strain rate| / max |specified growth| 0.17; RMS
 -- |vorticity| 0.45 of the RMS growth rate.
--- Cost: 729 vertices, 20 steps, about 1 s.
+-- Cost: 729 vertices, 20 steps, 0.56 s.
 local sprout = require "sprout"
 
 return {

@@ -11,10 +11,10 @@
 -- Measured (tests/lua/scenes_shapes.lua): top pole +8.13, bottom pole -2.48;
 -- centroid z = 1.77 (height 13.35); the lower pole lies 0.75 (5.6% of the
 -- height) above the lowest point: an indented base; max residual rate 0.26.
--- Cost: 821 vertices, 30 steps, 2.5 s (`time build-scenes/sprout run ...`,
--- 2-core machine shared with other builds, load ~5). Without refinement: min element
+-- Cost: 821 vertices, 30 steps, 0.64 s (wall time of
+-- `build/sprout run`, two threads, output every step). Without refinement: min element
 -- quality 0.35 at t = 3; the mesh stays above 0.1 to t = 5.6.
--- Run: build-scenes/sprout run models/fig10a_sphere_linear_gradient.lua -o /tmp/fig10a_sphere_linear_gradient
+-- Run: build/sprout run models/fig10a_sphere_linear_gradient.lua -o /tmp/fig10a_sphere_linear_gradient
 local sprout = require "sprout"
 
 local T_GROW, DT = 3.0, 0.1

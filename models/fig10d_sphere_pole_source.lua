@@ -10,9 +10,9 @@
 -- Measured: height 3.71, width 3.12; volume above the mid-height / below
 -- 1.30; long axis vertical; max residual rate 0.22. (Grown longer, past
 -- t ~ 4, the fast-growing top swells into a ball that dominates the form.)
--- Cost: 821 vertices, 35 steps, 3.0 s. Without refinement: min quality 0.44
+-- Cost: 821 vertices, 35 steps, 0.46 s. Without refinement: min quality 0.44
 -- at the end; above 0.1 to t = 7.3.
--- Run: build-scenes/sprout run models/fig10d_sphere_pole_source.lua -o /tmp/fig10d_sphere_pole_source
+-- Run: build/sprout run models/fig10d_sphere_pole_source.lua -o /tmp/fig10d_sphere_pole_source
 local sprout = require "sprout"
 
 local T_SETUP, T_GROW, DT = 2.0, 1.5, 0.1

@@ -10,10 +10,10 @@
 -- Measured: box 8.963378 x 2 x 2 = 2 e^{1.5} x 2 x 2 to < 1e-6 relative;
 -- max residual strain rate 5.1e-10, set by the
 -- solver's tolerance (default solver: CG on a stale Cholesky factor).
--- Cost: 125 vertices, 35 steps, 0.4 s. Without refinement: min quality 0.24
+-- Cost: 125 vertices, 35 steps, 0.07 s. Without refinement: min quality 0.24
 -- at the end (the affine stretch is exact whatever the quality); above 0.1
 -- to T = 2.1 (length 16.3).
--- Run: build-scenes/sprout run models/fig12b_cube_kpar.lua -o /tmp/fig12b_cube_kpar
+-- Run: build/sprout run models/fig12b_cube_kpar.lua -o /tmp/fig12b_cube_kpar
 local sprout = require "sprout"
 
 local T_SETUP, T_GROW, DT = 2.0, 1.5, 0.1

@@ -8,9 +8,9 @@
 -- Options: dt 0.1, stop 3.5 (20 set-up + 15 growth steps), exponential, nu 0.3.
 -- Measured: box 2 x 8.963378 x 8.963378 (2 e^{1.5}) to < 1e-6 relative; max
 -- residual strain rate 5.8e-10, set by the solver's tolerance.
--- Cost: 125 vertices, 35 steps, 0.4 s. Without refinement: min quality 0.39
+-- Cost: 125 vertices, 35 steps, 0.15 s. Without refinement: min quality 0.39
 -- at the end; above 0.1 to T = 3.5.
--- Run: build-scenes/sprout run models/fig12c_cube_kper.lua -o /tmp/fig12c_cube_kper
+-- Run: build/sprout run models/fig12c_cube_kper.lua -o /tmp/fig12c_cube_kper
 local sprout = require "sprout"
 
 local T_SETUP, T_GROW, DT = 2.0, 1.5, 0.1

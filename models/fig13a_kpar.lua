@@ -9,7 +9,7 @@
 -- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 22.91, 2.07, 2.06 (long / next 11.1), along the poles.
--- Cost: 1,536 -> 7,247 tets (1,710 vertices), 45 steps, 4 s; min quality 0.178 throughout.
+-- Cost: 1,536 -> 7,247 tets (1,710 vertices), 45 steps, 1.3 s; min quality 0.178 throughout.
 -- Run: build/sprout run models/fig13a_kpar.lua -o /tmp/fig13a_kpar
 local sprout = require "sprout"
 

@@ -11,7 +11,7 @@
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 21.27, 21.22, 2.23; upper pole 0.17 below the top, lower pole 0.18
 -- above the bottom.
--- Cost: 1,536 -> 55,701 tets (11,754 vertices), 45 steps, 13-18 s; min quality 0.169 throughout.
+-- Cost: 1,536 -> 55,701 tets (11,754 vertices), 45 steps, 3.7 s; min quality 0.169 throughout.
 -- Run: build/sprout run models/fig13a_kper.lua -o /tmp/fig13a_kper
 local sprout = require "sprout"
 

@@ -8,7 +8,7 @@
 -- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 37.88, 2.18, 2.16 (long / next 17.4).
--- Cost: 1,536 -> 11,577 tets (2,770 vertices), 50 steps, 6 s; min quality 0.132 throughout.
+-- Cost: 1,536 -> 11,577 tets (2,770 vertices), 50 steps, 1.8 s; min quality 0.132 throughout.
 -- Run: build/sprout run models/fig13b_kpar.lua -o /tmp/fig13b_kpar
 local sprout = require "sprout"
 

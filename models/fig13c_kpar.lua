@@ -9,7 +9,7 @@
 -- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 33.25, 4.50, 4.23 (long / next 7.4).
--- Cost: 1,536 -> 9,966 tets (2,395 vertices), 50 steps, 5-6 s; min quality 0.168 throughout.
+-- Cost: 1,536 -> 9,966 tets (2,395 vertices), 50 steps, 1.6 s; min quality 0.168 throughout.
 -- Run: build/sprout run models/fig13c_kpar.lua -o /tmp/fig13c_kpar
 local sprout = require "sprout"
 

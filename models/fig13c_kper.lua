@@ -9,7 +9,7 @@
 -- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 18.94, 18.93, 3.25: thickness / width 0.17.
--- Cost: 1,536 -> 55,678 tets (11,561 vertices), 45 steps, 13-15 s; min quality 0.196 throughout.
+-- Cost: 1,536 -> 55,678 tets (11,561 vertices), 45 steps, 3.3 s; min quality 0.196 throughout.
 -- Run: build/sprout run models/fig13c_kper.lua -o /tmp/fig13c_kper
 local sprout = require "sprout"
 

@@ -10,7 +10,7 @@
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): widths along x, y 12.89, 12.55, along both diagonals 17.92 (ratio 1.39:
 -- the tips lie on the diagonals); height 3.72.
--- Cost: 1,536 -> 9,294 tets (2,211 vertices), 50 steps, 5 s; min quality 0.250 throughout.
+-- Cost: 1,536 -> 9,294 tets (2,211 vertices), 50 steps, 1.2 s; min quality 0.250 throughout.
 -- Run: build/sprout run models/fig13d_kpar.lua -o /tmp/fig13d_kpar
 local sprout = require "sprout"
 

@@ -10,7 +10,7 @@
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): widths along x, y 12.77, 13.00, diagonals 9.90; height 17.55; the sheets'
 -- thickness (outer halves) 3.13 = 0.25 of their width.
--- Cost: 1,536 -> 56,175 tets (11,684 vertices), 45 steps, 14 s; min quality 0.235 throughout.
+-- Cost: 1,536 -> 56,175 tets (11,684 vertices), 45 steps, 3.1 s; min quality 0.235 throughout.
 -- Run: build/sprout run models/fig13d_kper.lua -o /tmp/fig13d_kper
 local sprout = require "sprout"
 

@@ -9,9 +9,9 @@
 -- Measured: box 8.963378 x 2.699718 x 4.919206 = 2 e^{1.5}, 2 e^{0.3},
 -- 2 e^{0.9} to < 1e-6 relative; max residual strain rate 7.3e-10, set by the
 -- solver's tolerance (default solver: CG on a stale Cholesky factor).
--- Cost: 125 vertices, 35 steps, 0.4 s. Without refinement: min quality 0.44
+-- Cost: 125 vertices, 35 steps, 0.08 s. Without refinement: min quality 0.44
 -- at the end; above 0.1 to T = 3.6.
--- Run: build-scenes/sprout run models/fig15_cube_two_polarisers.lua -o /tmp/fig15_cube_two_polarisers
+-- Run: build/sprout run models/fig15_cube_two_polarisers.lua -o /tmp/fig15_cube_two_polarisers
 local sprout = require "sprout"
 
 local T_SETUP, T_GROW, DT = 2.0, 1.5, 0.1

@@ -11,7 +11,7 @@
 -- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 18.94, 18.93, 3.25 (normal vertical).
--- Cost: 1,536 -> 55,678 tets (11,561 vertices), 45 steps, 14-17 s; min quality 0.196 throughout.
+-- Cost: 1,536 -> 55,678 tets (11,561 vertices), 45 steps, 3.2 s; min quality 0.196 throughout.
 -- Run: build/sprout run models/fig16e_sphere_disc.lua -o /tmp/fig16e_sphere_disc
 local sprout = require "sprout"
 

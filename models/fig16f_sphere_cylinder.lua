@@ -11,7 +11,7 @@
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 27.01 (along x), 3.04, 2.55 (cross-section ratio 1.19: near the point
 -- organisers grad POL2 is radial, so some growth goes sideways in y).
--- Cost: 1,536 -> 9,587 tets (2,275 vertices), 50 steps, 4-5 s; min quality 0.180 throughout.
+-- Cost: 1,536 -> 9,587 tets (2,275 vertices), 50 steps, 1.7 s; min quality 0.180 throughout.
 -- Run: build/sprout run models/fig16f_sphere_cylinder.lua -o /tmp/fig16f_sphere_cylinder
 local sprout = require "sprout"
 

@@ -10,7 +10,7 @@
 -- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 30.31 (x), 8.80 (y), 2.82 (z).
--- Cost: 1,536 -> 35,551 tets (7,621 vertices), 50 steps, 9-13 s; min quality 0.147 throughout.
+-- Cost: 1,536 -> 35,551 tets (7,621 vertices), 50 steps, 3.1 s; min quality 0.147 throughout.
 -- Run: build/sprout run models/fig16g_sphere_oval_sheet.lua -o /tmp/fig16g_sphere_oval_sheet
 local sprout = require "sprout"
 

@@ -13,7 +13,7 @@
 -- Measured (tests/lua/refined_scenes.lua): extents 18.97, 8.81, 2.66; width (y-extent of 20 slices along x) from the
 -- base 1.12 1.87 2.57 2.83 3.79 ... widest 8.80 at slice 14; mean width of the
 -- base quarter / the tip quarter 0.35.
--- Cost: 1,536 -> 18,950 tets (4,119 vertices), 45 steps, 7-9 s; min quality 0.196 throughout.
+-- Cost: 1,536 -> 18,950 tets (4,119 vertices), 45 steps, 1.7 s; min quality 0.196 throughout.
 -- Run: build/sprout run models/fig16h_leaf_taper.lua -o /tmp/fig16h_leaf_taper
 local sprout = require "sprout"
 

@@ -12,7 +12,7 @@
 -- Measured (tests/lua/refined_scenes.lua): extents 28.21, 7.52, 2.66; width from the base 1.44 2.09 2.16 2.10 2.40 2.94
 -- 3.28 4.42 ... widest 7.52 at slice 14 of 20: a stalk 2.1-2.4 wide over 5-25%
 -- of the length (0.32 of the blade's width).
--- Cost: 1,536 -> 22,078 tets (4,854 vertices), 50 steps, 11 s; min quality 0.183 throughout.
+-- Cost: 1,536 -> 22,078 tets (4,854 vertices), 50 steps, 2.8 s; min quality 0.183 throughout.
 -- Run: build/sprout run models/fig16j_leaf_petiole.lua -o /tmp/fig16j_leaf_petiole
 local sprout = require "sprout"
 

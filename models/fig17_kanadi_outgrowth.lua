@@ -23,7 +23,7 @@
 -- the upper surface above the midplane in rings around the strand r = 0-1,
 -- 1-2, ...: 3.46 3.41 3.09 2.09 1.96 2.19 ...: at the strand 1.58 x the
 -- highest at r = 3-6 (without the raised rates: 1.54 vs 2.15, ratio 0.73).
--- Cost: 1,536 -> 27,486 tets (5,815 vertices), 65 steps, 15-16 s; min quality
+-- Cost: 1,536 -> 27,486 tets (5,815 vertices), 65 steps, 4.4 s; min quality
 -- 0.230 throughout.
 -- Run: build/sprout run models/fig17_kanadi_outgrowth.lua -o /tmp/fig17_kanadi_outgrowth
 local sprout = require "sprout"
