@@ -31,7 +31,9 @@ void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *inf
 typedef struct bsr {
     int nr, nc, br, bc;
     int *rp, *ci;
-    double *v;
+    double *v;        /* values (setup) */
+    float *f;         /* the same in single precision (the V-cycle), made when
+                         setup ends, when v is freed */
 } bsr;
 
 /* The smoother's fixed partition of a level's rows: parts of at least
@@ -47,6 +49,7 @@ typedef struct amg_level {
     int bs, n;        /* block size, dofs = A.nr * bs */
     int *dpos;        /* position of the diagonal block in each block row */
     double *dinv;     /* nr * bs * bs inverse diagonal blocks (inert dofs: 0) */
+    float *dinvf;     /* the same in single precision (the V-cycle) */
     bsr P;            /* to the next level (empty on the coarsest) */
     bsr R;            /* P^T, so that restriction is a row-parallel product */
     int nparts, pstart[SP_AMG_PARTS + 1];
@@ -59,7 +62,6 @@ struct sp_amg {
     int nlev, n;
     amg_level lev[SP_AMG_MAXLEV];
     int *perm;        /* level 0 row i is vertex perm[i] of the pattern */
-    double *wb, *wx;  /* n: permuted work vectors of apply and matvec */
     int nc;           /* coarsest dense size */
     double *chol;     /* nc x nc Cholesky factor (lower, column-major) */
     sp_amg_opts opt;
@@ -81,6 +83,7 @@ static void bsr_free(bsr *a)
     free(a->rp);
     free(a->ci);
     free(a->v);
+    free(a->f);
     memset(a, 0, sizeof *a);
 }
 
@@ -90,7 +93,7 @@ static size_t bsr_bytes(const bsr *a)
         return 0;
     size_t nb = (size_t)a->rp[a->nr];
     return ((size_t)a->nr + 1) * sizeof(int) + nb * sizeof(int) +
-           nb * (size_t)a->br * a->bc * sizeof(double);
+           nb * (size_t)a->br * a->bc * (a->v ? sizeof(double) : sizeof(float));
 }
 
 static int bsr_alloc(bsr *a, int nr, int nc, int br, int bc, size_t nnzb)
@@ -113,20 +116,48 @@ static void bsr_spmv(const bsr *A, const double *x, double *y)
 {
     sp_bsr_spmv(A->nr, A->rp, A->ci, A->v, A->br, A->bc, x, y, 0);
 }
-static void bsr_spmv_add(const bsr *A, const double *x, double *y)
+/* the V-cycle's products, with the single-precision values */
+static void bsr_apply(const bsr *A, const double *x, double *y, int add)
 {
-    sp_bsr_spmv(A->nr, A->rp, A->ci, A->v, A->br, A->bc, x, y, 1);
+    sp_bsr_spmv_f(A->nr, A->rp, A->ci, A->f, A->br, A->bc, x, y, add);
+}
+
+/* The V-cycle runs on single-precision copies of the hierarchy's matrices
+ * (the sums in double): it is memory-bound, and half the bytes make it
+ * ~40% cheaper. Conjugate gradients use the double-precision system, so
+ * the answer and its tolerance are unchanged; only the preconditioner is
+ * perturbed, by a relative 6e-8 of each entry. */
+static int to_single(bsr *a)
+{
+    if (!a->rp)
+        return 0;
+    size_t nv = (size_t)a->rp[a->nr] * a->br * a->bc;
+    a->f = malloc((nv ? nv : 1) * sizeof *a->f);
+    if (!a->f)
+        return -1;
+    for (size_t i = 0; i < nv; i++)
+        a->f[i] = (float)a->v[i];
+    free(a->v);
+    a->v = NULL;
+    return 0;
 }
 
 /* s -= A_q x_J over the entries [q0, q1) of a row */
 SP_INLINE void row_sub(const bsr *A, int q0, int q1, const double *x, double *s, int bs)
 {
+    double acc[64];
+    for (int i = 0; i < bs * bs; i++)
+        acc[i] = 0;
     for (int q = q0; q < q1; q++) {
-        const double *blk = A->v + (size_t)q * bs * bs, *xj = x + (size_t)A->ci[q] * bs;
+        const float *blk = A->f + (size_t)q * bs * bs;
+        const double *xj = x + (size_t)A->ci[q] * bs;
         for (int i = 0; i < bs; i++)
             for (int k = 0; k < bs; k++)
-                s[i] -= blk[i * bs + k] * xj[k];
+                acc[i * bs + k] += (double)blk[i * bs + k] * xj[k];
     }
+    for (int i = 0; i < bs; i++)
+        for (int k = 0; k < bs; k++)
+            s[i] -= acc[i * bs + k];
 }
 
 /* Pre-smoothing from x = 0 on part p: forward Gauss-Seidel, in which only
@@ -141,7 +172,7 @@ SP_INLINE void fwd0_k(const amg_level *L, const double *b, double *x, double *r,
         for (int i = 0; i < bs; i++)
             s[i] = b[(size_t)I * bs + i];
         row_sub(A, qs[0], qs[1], x, s, bs);
-        const double *D = L->dinv + (size_t)I * bs * bs;
+        const float *D = L->dinvf + (size_t)I * bs * bs;
         double *xi = x + (size_t)I * bs;
         for (int i = 0; i < bs; i++) {
             double t = 0;
@@ -194,7 +225,7 @@ SP_INLINE void gs_row_k(const amg_level *L, const double *t, double *x, int I, i
     for (int i = 0; i < bs; i++)
         s[i] = t[(size_t)I * bs + i];
     row_sub(&L->A, qs[0], qs[2], x, s, bs);
-    const double *D = L->dinv + (size_t)I * bs * bs;
+    const float *D = L->dinvf + (size_t)I * bs * bs;
     double *xi = x + (size_t)I * bs;
     for (int i = 0; i < bs; i++) {
         double u = 0;
@@ -256,7 +287,7 @@ static void presmooth(const amg_level *L, int sweeps, const double *b, double *x
         parts(L, K_OUTSIDE, b, x, r);
         parts(L, K_INSIDE_F, b, x, r);
     }
-    bsr_spmv(&L->A, x, r);
+    bsr_apply(&L->A, x, r, 0);
     for (int i = 0; i < L->n; i++)
         r[i] = b[i] - r[i];
 }
@@ -961,6 +992,7 @@ static void level_free(amg_level *L)
     free(L->qs);
     free(L->dpos);
     free(L->dinv);
+    free(L->dinvf);
     free(L->x);
     free(L->b);
     free(L->r);
@@ -975,8 +1007,6 @@ void sp_amg_destroy(sp_amg **pg)
     for (int l = 0; l < SP_AMG_MAXLEV; l++)
         level_free(&g->lev[l]);
     free(g->perm);
-    free(g->wb);
-    free(g->wx);
     free(g->chol);
     free(g);
     *pg = NULL;
@@ -1049,9 +1079,7 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
     L0->bs = bs;
     L0->n = p->n;
     g->perm = malloc((size_t)(p->nv > 0 ? p->nv : 1) * sizeof *g->perm);
-    g->wb = malloc((size_t)(p->n > 0 ? p->n : 1) * sizeof *g->wb);
-    g->wx = malloc((size_t)(p->n > 0 ? p->n : 1) * sizeof *g->wx);
-    if (!g->perm || !g->wb || !g->wx || bfs_order(p, g->perm) ||
+    if (!g->perm || bfs_order(p, g->perm) ||
         convert_fine(p, values, pinned, g->perm, &L0->A))
         goto oom;
     g->st.t_convert = sp_now() - t0;
@@ -1166,11 +1194,32 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
     }
     g->st.t_coarse = sp_now() - t;
     free(B);
+    B = NULL;
+    for (int k = 0; k < g->nlev; k++) {
+        amg_level *L = &g->lev[k];
+        if (to_single(&L->A) || to_single(&L->P) || to_single(&L->R))
+            goto oom;
+        if (L->dinv) {
+            size_t nd = (size_t)L->A.nr * L->bs * L->bs;
+            if (!(L->dinvf = malloc((nd ? nd : 1) * sizeof *L->dinvf)))
+                goto oom;
+            /* symmetric to the last bit, so the V-cycle stays symmetric */
+            int bs = L->bs, bb = bs * bs;
+            for (size_t I = 0; I < (size_t)L->A.nr; I++)
+                for (int i = 0; i < bs; i++)
+                    for (int k = 0; k < bs; k++)
+                        L->dinvf[I * bb + i * bs + k] =
+                            (float)(0.5 * (L->dinv[I * bb + i * bs + k] + L->dinv[I * bb + k * bs + i]));
+            free(L->dinv);
+            L->dinv = NULL;
+        }
+    }
     /* stats */
     sp_amg_stats *st = &g->st;
     st->levels = g->nlev;
     double nnz0 = 0, nnzs = 0, ns = 0;
-    st->bytes = sizeof *g + (size_t)g->nc * g->nc * sizeof(double);
+    st->bytes = sizeof *g + (size_t)g->nc * g->nc * sizeof(double) +
+                (size_t)g->lev[0].A.nr * sizeof(int);
     for (int k = 0; k < g->nlev; k++) {
         amg_level *L = &g->lev[k];
         st->n[k] = L->n;
@@ -1182,7 +1231,7 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
         ns += L->n;
         st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + bsr_bytes(&L->R) +
                      (L->qs ? 3 * (size_t)L->A.nr * sizeof(int) : 0) +
-                     (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(double)) +
+                     (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(float)) +
                      3 * (size_t)L->n * sizeof(double);
     }
     st->op_complexity = nnz0 > 0 ? nnzs / nnz0 : 1;
@@ -1237,9 +1286,9 @@ static void vcycle(const sp_amg *g, int l)
     }
     const amg_level *C = &g->lev[l + 1];
     presmooth(L, g->opt.sweeps, L->b, L->x, L->r);
-    bsr_spmv(&L->R, L->r, C->b);
+    bsr_apply(&L->R, L->r, C->b, 0);
     vcycle(g, l + 1);
-    bsr_spmv_add(&L->P, C->x, L->x);
+    bsr_apply(&L->P, C->x, L->x, 1);
     postsmooth(L, g->opt.sweeps, L->b, L->x, L->r);
 }
 
@@ -1269,15 +1318,8 @@ void sp_amg_apply(const sp_amg *g, const double *r, double *z)
 void sp_amg_get_stats(const sp_amg *g, sp_amg_stats *st) { *st = g->st; }
 int sp_amg_size(const sp_amg *g) { return g->n; }
 
-void sp_amg_matvec(const sp_amg *g, const double *x, double *y)
-{
-    permute(g, x, g->wb, 1);
-    bsr_spmv(&g->lev[0].A, g->wb, g->wx);
-    permute(g, g->wx, y, 0);
-}
-
-int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const double *b, double *x, double tol,
-               int maxit, int *its, double *relres)
+int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const sp_pattern *pat, const double *values,
+               const double *b, double *x, double tol, int maxit, int *its, double *relres)
 {
     int n = g->n;
     double *w = malloc(4 * (size_t)(n > 0 ? n : 1) * sizeof *w);
@@ -1292,7 +1334,7 @@ int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const double *b, double *x, dou
         free(w);
         return SPROUT_OK;
     }
-    sp_amg_matvec(g, x, q);
+    sp_pattern_spmv(pat, values, x, q);
     for (int i = 0; i < n; i++)
         r[i] = b[i] - q[i];
     double res = sqrt(sp_par_dot(r, r, n)) / bn;
@@ -1302,7 +1344,7 @@ int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const double *b, double *x, dou
         memcpy(p, z, (size_t)n * sizeof *p);
         double rz = sp_par_dot(r, z, n);
         for (int it = 1; it <= maxit; it++) {
-            sp_amg_matvec(g, p, q);
+            sp_pattern_spmv(pat, values, p, q);
             double pq = sp_par_dot(p, q, n);
             if (!(pq > 0)) {
                 rc = sp_error(ctx, SPROUT_ESOLVE, "amg: CG broke down (p.Ap = %g)", pq);
@@ -1322,7 +1364,7 @@ int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const double *b, double *x, dou
             rz = rz1;
         }
     }
-    sp_amg_matvec(g, x, q);
+    sp_pattern_spmv(pat, values, x, q);
     for (int i = 0; i < n; i++)
         r[i] = b[i] - q[i];
     *relres = sqrt(sp_par_dot(r, r, n)) / bn;

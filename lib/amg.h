@@ -21,9 +21,10 @@
  * are Dirichlet dofs: their couplings are dropped, their rows of the
  * near-null space and of P are zero, the smoother alone handles them.
  *
- * An sp_amg holds its own copy of the fine matrix (so sp_amg_pcg solves
- * with the values given at setup); apply/pcg use work arrays inside the
- * object: one thread per sp_amg at a time.
+ * An sp_amg holds its own single-precision copies of every level's matrix
+ * (the fine one renumbered breadth-first), so a hierarchy outlives the
+ * values it was built from; the V-cycle sums in double. apply/pcg use work
+ * arrays inside the object: one thread per sp_amg at a time.
  */
 #ifndef SPROUT_AMG_H
 #define SPROUT_AMG_H
@@ -72,13 +73,12 @@ void sp_amg_destroy(sp_amg **amg);
 void sp_amg_get_stats(const sp_amg *amg, sp_amg_stats *st);
 int sp_amg_size(const sp_amg *amg); /* n, dofs of level 0 */
 
-/* y = A x with the fine matrix copied at setup (full block storage). */
-void sp_amg_matvec(const sp_amg *amg, const double *x, double *y);
-/* Conjugate gradients on the setup matrix preconditioned by the V-cycle,
+/* Conjugate gradients on the matrix (pat, values) preconditioned by the
+ * V-cycle,
  * from the initial guess in x, to |b - A x| <= tol |b| (true residual
  * checked at the end). Returns SPROUT_OK when converged, SPROUT_ESOLVE if
  * not within maxit (or on breakdown), SPROUT_ENOMEM. */
-int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *amg, const double *b, double *x, double tol,
-               int maxit, int *its, double *relres);
+int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *amg, const sp_pattern *pat, const double *values,
+               const double *b, double *x, double tol, int maxit, int *its, double *relres);
 
 #endif

@@ -260,49 +260,69 @@ double *sp_pattern_diag(const sp_pattern *p, double *values, int d)
 
 /* y = A x (add = 0) or y += A x (add = 1) on block rows [lo, hi); the
  * block sizes are compile-time after inlining (the parallel loop is
- * outside, in sp_bsr_spmv, so that OpenMP's outlining keeps them constant) */
+ * outside, in the sp_bsr_spmv functions, so that OpenMP's outlining keeps
+ * them constant). One body for double and single-precision values; the
+ * sums are in double either way. */
 #if defined(__GNUC__)
 #define SP_ALWAYS_INLINE static inline __attribute__((always_inline))
 #else
 #define SP_ALWAYS_INLINE static inline
 #endif
+#define SP_SPMV_ROWS_BODY                                                                   \
+    for (int I = lo; I < hi; I++) {                                                         \
+        double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};                                             \
+        for (int q = rp[I]; q < rp[I + 1]; q++) {                                           \
+            const double *xj = x + (size_t)ci[q] * bc;                                      \
+            for (int i = 0; i < br; i++)                                                    \
+                for (int k = 0; k < bc; k++)                                                \
+                    s[i] += (double)v[(size_t)q * br * bc + i * bc + k] * xj[k];            \
+        }                                                                                   \
+        for (int i = 0; i < br; i++)                                                        \
+            y[(size_t)I * br + i] = add ? y[(size_t)I * br + i] + s[i] : s[i];              \
+    }
 SP_ALWAYS_INLINE void spmv_rows(const int *rp, const int *ci, const double *v, const double *x,
                                 double *y, int lo, int hi, int br, int bc, int add)
 {
-    for (int I = lo; I < hi; I++) {
-        double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-        for (int q = rp[I]; q < rp[I + 1]; q++) {
-            const double *blk = v + (size_t)q * br * bc, *xj = x + (size_t)ci[q] * bc;
-            for (int i = 0; i < br; i++)
-                for (int k = 0; k < bc; k++)
-                    s[i] += blk[i * bc + k] * xj[k];
-        }
-        for (int i = 0; i < br; i++)
-            y[(size_t)I * br + i] = add ? y[(size_t)I * br + i] + s[i] : s[i];
-    }
+    SP_SPMV_ROWS_BODY
+}
+SP_ALWAYS_INLINE void spmv_rows_f(const int *rp, const int *ci, const float *v, const double *x,
+                                  double *y, int lo, int hi, int br, int bc, int add)
+{
+    SP_SPMV_ROWS_BODY
 }
 
+/* the parallel loop over chunks of SP_SPMV_ROWS rows, dispatched on the
+ * common block shapes */
 #define SP_SPMV_ROWS 256
+#define SP_SPMV_BODY(ROWS)                                                                  \
+    int nchunk = (nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;                                    \
+    SP_PRAGMA(omp parallel for schedule(static) if (nr * br >= SP_PAR_MIN))                 \
+    for (int c = 0; c < nchunk; c++) {                                                      \
+        int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < nr ? lo + SP_SPMV_ROWS : nr;    \
+        if (br == 3 && bc == 3)                                                             \
+            ROWS(rp, ci, v, x, y, lo, hi, 3, 3, add);                                       \
+        else if (br == 6 && bc == 6)                                                        \
+            ROWS(rp, ci, v, x, y, lo, hi, 6, 6, add);                                       \
+        else if (br == 3 && bc == 6)                                                        \
+            ROWS(rp, ci, v, x, y, lo, hi, 3, 6, add);                                       \
+        else if (br == 6 && bc == 3)                                                        \
+            ROWS(rp, ci, v, x, y, lo, hi, 6, 3, add);                                       \
+        else if (br == 1 && bc == 1)                                                        \
+            ROWS(rp, ci, v, x, y, lo, hi, 1, 1, add);                                       \
+        else                                                                                \
+            ROWS(rp, ci, v, x, y, lo, hi, br, bc, add); /* br <= 8 */                       \
+    }
+
 void sp_bsr_spmv(int nr, const int *rp, const int *ci, const double *v, int br, int bc,
                  const double *x, double *y, int add)
 {
-    int nchunk = (nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;
-    SP_PRAGMA(omp parallel for schedule(static) if (nr * br >= SP_PAR_MIN))
-    for (int c = 0; c < nchunk; c++) {
-        int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < nr ? lo + SP_SPMV_ROWS : nr;
-        if (br == 3 && bc == 3)
-            spmv_rows(rp, ci, v, x, y, lo, hi, 3, 3, add);
-        else if (br == 6 && bc == 6)
-            spmv_rows(rp, ci, v, x, y, lo, hi, 6, 6, add);
-        else if (br == 3 && bc == 6)
-            spmv_rows(rp, ci, v, x, y, lo, hi, 3, 6, add);
-        else if (br == 6 && bc == 3)
-            spmv_rows(rp, ci, v, x, y, lo, hi, 6, 3, add);
-        else if (br == 1 && bc == 1)
-            spmv_rows(rp, ci, v, x, y, lo, hi, 1, 1, add);
-        else
-            spmv_rows(rp, ci, v, x, y, lo, hi, br, bc, add); /* br <= 8 */
-    }
+    SP_SPMV_BODY(spmv_rows)
+}
+
+void sp_bsr_spmv_f(int nr, const int *rp, const int *ci, const float *v, int br, int bc,
+                   const double *x, double *y, int add)
+{
+    SP_SPMV_BODY(spmv_rows_f)
 }
 
 void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y)

@@ -67,6 +67,10 @@ double *sp_pattern_diag(const sp_pattern *p, double *values, int d);
  * rows: the one matvec kernel of the pattern and of the AMG levels */
 void sp_bsr_spmv(int nr, const int *rp, const int *ci, const double *v, int br, int bc,
                  const double *x, double *y, int add);
+/* the same with single-precision values (the AMG hierarchy's), summed in
+ * double */
+void sp_bsr_spmv_f(int nr, const int *rp, const int *ci, const float *v, int br, int bc,
+                   const double *x, double *y, int add);
 /* y = A x (parallel over rows) */
 void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y);
 

@@ -183,7 +183,7 @@ static int solve_case(sprout_ctx *ctx, int res, double nu, double contrast, cons
     double t1 = sp_now();
     int its = -1;
     double rr;
-    int rc = sp_amg_pcg(ctx, amg, b, x, 1e-10, 500, &its, &rr);
+    int rc = sp_amg_pcg(ctx, amg, &pr.p, pr.vals, b, x, 1e-10, 500, &its, &rr);
     double t2 = sp_now();
     CHECK_MSG(rc == 0, "res %d nu %g: %s", res, nu, sprout_errmsg(ctx));
     double tr = true_relres(&pr, b, x);
@@ -309,7 +309,7 @@ static void test_dirichlet(sprout_ctx *ctx)
     CHECK_OK(ctx, sp_amg_setup(ctx, &pr.p, pr.vals, pr.m->x, pr.pin, &amg));
     int its;
     double rr;
-    CHECK_OK(ctx, sp_amg_pcg(ctx, amg, b, x, 1e-10, 500, &its, &rr));
+    CHECK_OK(ctx, sp_amg_pcg(ctx, amg, &pr.p, pr.vals, b, x, 1e-10, 500, &its, &rr));
     double tr = true_relres(&pr, b, x);
     printf("  Dirichlet caps (%d pinned dofs): %d iterations, relres %.1e\n", np, its, tr);
     CHECK(tr <= 1.01e-10 && its < 60);
@@ -344,19 +344,12 @@ static void test_symmetry(sprout_ctx *ctx)
     CHECK_MSG(fabs(a - b) <= 1e-10 * scale, "y.Mx %.17g x.My %.17g", a, b);
     /* positive definite: x.Mx > 0 */
     CHECK(dot(x, Mx, n) > 0 && dot(y, My, n) > 0);
-    /* the fine matrix copy matches sp_pattern_spmv */
-    sp_pattern_spmv(&pr.p, pr.vals, x, Mx);
-    sp_amg_matvec(amg, x, My);
-    double e = 0;
-    for (int i = 0; i < n; i++)
-        e = fmax(e, fabs(Mx[i] - My[i]));
-    CHECK_MSG(e < 1e-12 * sqrt(dot(Mx, Mx, n)), "matvec mismatch %g", e);
     /* apply is deterministic and linear: M(2x) = 2 Mx */
     for (int i = 0; i < n; i++)
         y[i] = 2 * x[i];
     sp_amg_apply(amg, x, Mx);
     sp_amg_apply(amg, y, My);
-    e = 0;
+    double e = 0;
     for (int i = 0; i < n; i++)
         e = fmax(e, fabs(My[i] - 2 * Mx[i]));
     CHECK_MSG(e < 1e-12 * sqrt(dot(My, My, n)), "nonlinear V-cycle %g", e);
@@ -382,7 +375,7 @@ static void test_baseline(sprout_ctx *ctx)
     CHECK_OK(ctx, sp_amg_setup(ctx, &pr.p, pr.vals, pr.m->x, pr.pin, &amg));
     int its;
     double rr;
-    CHECK_OK(ctx, sp_amg_pcg(ctx, amg, b, x, 1e-10, 500, &its, &rr));
+    CHECK_OK(ctx, sp_amg_pcg(ctx, amg, &pr.p, pr.vals, b, x, 1e-10, 500, &its, &rr));
     double t2 = sp_now();
     printf("  baseline (res 9, %d dofs): Jacobi-CG %d iterations %.3f s; AMG-CG %d iterations "
            "%.3f s incl. setup\n",
@@ -397,7 +390,7 @@ static void test_baseline(sprout_ctx *ctx)
     CHECK_OK(ctx, sp_amg_setup_opts(ctx, &pr.p, pr.vals, pr.m->x, pr.pin, &o, &ua));
     memset(x, 0, (size_t)n * sizeof *x);
     int uits;
-    CHECK_OK(ctx, sp_amg_pcg(ctx, ua, b, x, 1e-10, 2000, &uits, &rr));
+    CHECK_OK(ctx, sp_amg_pcg(ctx, ua, &pr.p, pr.vals, b, x, 1e-10, 2000, &uits, &rr));
     printf("  unsmoothed aggregation: %d iterations\n", uits);
     CHECK(uits > its);
     /* translations only as near-null space (coords NULL): converges, slower */
@@ -405,7 +398,7 @@ static void test_baseline(sprout_ctx *ctx)
     CHECK_OK(ctx, sp_amg_setup(ctx, &pr.p, pr.vals, NULL, pr.pin, &ta));
     memset(x, 0, (size_t)n * sizeof *x);
     int tits;
-    CHECK_OK(ctx, sp_amg_pcg(ctx, ta, b, x, 1e-10, 2000, &tits, &rr));
+    CHECK_OK(ctx, sp_amg_pcg(ctx, ta, &pr.p, pr.vals, b, x, 1e-10, 2000, &tits, &rr));
     printf("  translations only (no rotations): %d iterations\n", tits);
     CHECK(tits > its);
     sp_amg_destroy(&amg);
@@ -444,7 +437,7 @@ static void test_scalar(sprout_ctx *ctx)
     CHECK_OK(ctx, sp_amg_setup(ctx, &p, vals, NULL, NULL, &amg));
     int its;
     double rr;
-    CHECK_OK(ctx, sp_amg_pcg(ctx, amg, b, x, 1e-10, 200, &its, &rr));
+    CHECK_OK(ctx, sp_amg_pcg(ctx, amg, &p, vals, b, x, 1e-10, 200, &its, &rr));
     printf("  scalar diffusion-like (%d dofs): %d iterations, relres %.1e\n", n, its, rr);
     CHECK(its < 40);
     sp_amg_destroy(&amg);
@@ -478,24 +471,21 @@ static void bench(sprout_ctx *ctx, int nres, const int *res, int cholmod, const 
         double t2 = sp_now(), u2 = cpu_now();
         int its;
         double rr;
-        CHECK_OK(ctx, sp_amg_pcg(ctx, amg, b, x, 1e-10, 500, &its, &rr));
+        CHECK_OK(ctx, sp_amg_pcg(ctx, amg, &pr.p, pr.vals, b, x, 1e-10, 500, &its, &rr));
         double t3 = sp_now(), u3 = cpu_now();
         /* time of one V-cycle and one matvec */
         double *z = malloc((size_t)n * sizeof *z);
         double t4 = sp_now();
-        for (int r = 0; r < 5; r++)
+        for (int r = 0; r < 20; r++)
             sp_amg_apply(amg, b, z);
         double t5 = sp_now();
-        for (int r = 0; r < 5; r++)
-            sp_amg_matvec(amg, b, z);
-        double t6 = sp_now();
-        for (int r = 0; r < 5; r++)
+        for (int r = 0; r < 20; r++)
             sp_pattern_spmv(&pr.p, pr.vals, b, z);
-        double t7 = sp_now();
+        double t6 = sp_now();
         printf("res %d: %d vertices, %d dofs, %zu values (full): assembly %.2f s; AMG setup %.2f s, "
-               "%d iterations, solve %.2f s (V-cycle %.1f ms, matvec %.1f ms, sp_pattern_spmv %.1f ms), relres %.1e\n",
+               "%d iterations, solve %.2f s (V-cycle %.1f ms, matvec %.1f ms), relres %.1e\n",
                res[k], pr.m->nv, n, sp_pattern_nvalues(&pr.p), t1 - t0, t2 - t1, its, t3 - t2,
-               (t5 - t4) / 5 * 1e3, (t6 - t5) / 5 * 1e3, (t7 - t6) / 5 * 1e3, true_relres(&pr, b, x));
+               (t5 - t4) / 20 * 1e3, (t6 - t5) / 20 * 1e3, true_relres(&pr, b, x));
         print_stats(amg);
         printf("    CPU seconds: setup %.2f, solve %.2f\n", u2 - u1, u3 - u2);
         sp_amg_destroy(&amg);
