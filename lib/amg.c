@@ -160,6 +160,12 @@ SP_INLINE void row_sub(const bsr *A, int q0, int q1, const double *x, double *s,
             s[i] -= acc[i * bs + k];
 }
 
+/* the entry after row I's diagonal block (qs[1] when it has none) */
+SP_INLINE int after_diag(const bsr *A, const int *qs, int I)
+{
+    return qs[1] < A->rp[I + 1] && A->ci[qs[1]] == I ? qs[1] + 1 : qs[1];
+}
+
 /* Pre-smoothing from x = 0 on part p: forward Gauss-Seidel, in which only
  * the part's earlier rows are nonzero; r_I keeps s - A_II x_I, the share
  * of the residual b - A x that the sweep itself computed. */
@@ -180,8 +186,7 @@ SP_INLINE void fwd0_k(const amg_level *L, const double *b, double *x, double *r,
                 t += D[i * bs + k] * s[k];
             xi[i] = t;
         }
-        if (qs[1] < A->rp[I + 1] && A->ci[qs[1]] == I)
-            row_sub(A, qs[1], qs[1] + 1, x, s, bs);
+        row_sub(A, qs[1], after_diag(A, qs, I), x, s, bs);
         for (int i = 0; i < bs; i++)
             r[(size_t)I * bs + i] = s[i];
     }
@@ -194,18 +199,23 @@ SP_INLINE void resid_rest_k(const amg_level *L, const double *x, double *r, int 
     const bsr *A = &L->A;
     for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
         const int *qs = L->qs + 3 * (size_t)I;
-        int after = qs[1] < A->rp[I + 1] && A->ci[qs[1]] == I ? qs[1] + 1 : qs[1];
+        int after = after_diag(A, qs, I);
         double *ri = r + (size_t)I * bs;
         row_sub(A, A->rp[I], qs[0], x, ri, bs);
         row_sub(A, after, A->rp[I + 1], x, ri, bs);
     }
 }
 
-/* A general sweep of part p, forward or backward, from x: t_I = b_I minus
- * the other parts' columns (old values, computed for every part before any
- * part is swept), then Gauss-Seidel on the part's own columns. */
+/* A general sweep of part p from x, in correction form x_I += D_I^-1 (b -
+ * A x)_I. Every column whose value the sweep reaches row I with still old
+ * goes into t_I = b_I - (those columns) first, for all rows of all parts
+ * at once: the other parts' columns, and within the part the row's
+ * diagonal and the columns not yet swept (after it going forward, before
+ * it going backward). The sequential sweep then subtracts only the
+ * columns already swept, half the part's entries, which halves the chain
+ * of dependent rows. */
 SP_INLINE void outside_k(const amg_level *L, const double *b, const double *x, double *t, int p,
-                         int bs)
+                         int backward, int bs)
 {
     const bsr *A = &L->A;
     for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
@@ -213,18 +223,27 @@ SP_INLINE void outside_k(const amg_level *L, const double *b, const double *x, d
         double *ti = t + (size_t)I * bs;
         for (int i = 0; i < bs; i++)
             ti[i] = b[(size_t)I * bs + i];
-        row_sub(A, A->rp[I], qs[0], x, ti, bs);
-        row_sub(A, qs[2], A->rp[I + 1], x, ti, bs);
+        if (backward) {
+            row_sub(A, A->rp[I], after_diag(A, qs, I), x, ti, bs);
+            row_sub(A, qs[2], A->rp[I + 1], x, ti, bs);
+        } else {
+            row_sub(A, A->rp[I], qs[0], x, ti, bs);
+            row_sub(A, qs[1], A->rp[I + 1], x, ti, bs);
+        }
     }
 }
 
-SP_INLINE void gs_row_k(const amg_level *L, const double *t, double *x, int I, int bs)
+SP_INLINE void gs_row_k(const amg_level *L, const double *t, double *x, int I, int backward,
+                        int bs)
 {
     const int *qs = L->qs + 3 * (size_t)I;
     double s[8];
     for (int i = 0; i < bs; i++)
         s[i] = t[(size_t)I * bs + i];
-    row_sub(&L->A, qs[0], qs[2], x, s, bs);
+    if (backward)
+        row_sub(&L->A, after_diag(&L->A, qs, I), qs[2], x, s, bs);
+    else
+        row_sub(&L->A, qs[0], qs[1], x, s, bs);
     const float *D = L->dinvf + (size_t)I * bs * bs;
     double *xi = x + (size_t)I * bs;
     for (int i = 0; i < bs; i++) {
@@ -239,21 +258,22 @@ SP_INLINE void inside_k(const amg_level *L, const double *t, double *x, int p, i
 {
     if (!backward)
         for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++)
-            gs_row_k(L, t, x, I, bs);
+            gs_row_k(L, t, x, I, 0, bs);
     else
         for (int I = L->pstart[p + 1] - 1; I >= L->pstart[p]; I--)
-            gs_row_k(L, t, x, I, bs);
+            gs_row_k(L, t, x, I, 1, bs);
 }
 
 /* one kernel call per part, dispatched on the block size */
-enum { K_FWD0, K_REST, K_OUTSIDE, K_INSIDE_F, K_INSIDE_B };
+enum { K_FWD0, K_REST, K_OUTSIDE_F, K_OUTSIDE_B, K_INSIDE_F, K_INSIDE_B };
 SP_INLINE void part_k(const amg_level *L, int kind, const double *b, double *x, double *r, int p,
                       int bs)
 {
     switch (kind) {
     case K_FWD0: fwd0_k(L, b, x, r, p, bs); break;
     case K_REST: resid_rest_k(L, x, r, p, bs); break;
-    case K_OUTSIDE: outside_k(L, b, x, r, p, bs); break;
+    case K_OUTSIDE_F: outside_k(L, b, x, r, p, 0, bs); break;
+    case K_OUTSIDE_B: outside_k(L, b, x, r, p, 1, bs); break;
     case K_INSIDE_F: inside_k(L, r, x, p, 0, bs); break;
     default: inside_k(L, r, x, p, 1, bs); break;
     }
@@ -284,7 +304,7 @@ static void presmooth(const amg_level *L, int sweeps, const double *b, double *x
         return;
     }
     for (int s = 1; s < sweeps; s++) {
-        parts(L, K_OUTSIDE, b, x, r);
+        parts(L, K_OUTSIDE_F, b, x, r);
         parts(L, K_INSIDE_F, b, x, r);
     }
     bsr_apply(&L->A, x, r, 0);
@@ -296,7 +316,7 @@ static void presmooth(const amg_level *L, int sweeps, const double *b, double *x
 static void postsmooth(const amg_level *L, int sweeps, const double *b, double *x, double *t)
 {
     for (int s = 0; s < sweeps; s++) {
-        parts(L, K_OUTSIDE, b, x, t);
+        parts(L, K_OUTSIDE_B, b, x, t);
         parts(L, K_INSIDE_B, b, x, t);
     }
 }
