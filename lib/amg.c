@@ -1086,8 +1086,16 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
         return sp_error(ctx, SPROUT_ENOMEM, "amg: out of memory");
     if (opts)
         g->opt = *opts;
-    else
+    else {
         sp_amg_default_opts(&g->opt);
+        /* scalar problems coarsen to ~5% per level, so the last level
+         * above 1,500 dofs can leave a dense coarsest level of ~700 (the
+         * 13k-vertex sphere's diffusion: 13,167 -> 687), whose triangular
+         * solves cost more than the smoothing; one more level is cheaper
+         * (diffusion 9.2 -> 7.7 ms per step, median of four runs) */
+        if (p->bs == 1)
+            g->opt.coarse_max = 200;
+    }
     int maxlev = g->opt.max_levels < 1 ? 1 : g->opt.max_levels > SP_AMG_MAXLEV ? SP_AMG_MAXLEV
                                                                                 : g->opt.max_levels;
     int rc = SPROUT_OK, bs = p->bs;

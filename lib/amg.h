@@ -38,7 +38,8 @@ typedef struct sp_amg sp_amg;
 
 typedef struct sp_amg_opts {
     double theta;     /* strength threshold (0 = every nonzero block is strong); 0.0 */
-    int coarse_max;   /* stop coarsening at <= this many dofs; 1500 */
+    int coarse_max;   /* stop coarsening at <= this many dofs; 1500 (200 for
+                         scalar problems when setup is given no opts) */
     int max_levels;   /* 10 */
     int sweeps;       /* Gauss-Seidel sweeps before and after; 1 */
     int smooth_p;     /* 1: smoothed aggregation; 0: plain (tentative) aggregation */
