@@ -78,7 +78,7 @@ static int assemble_element(void *ud, int e)
         for (int j = 0; j < 4; j++)
             if (skip && !skip[ce[i]] && skip[ce[j]])
                 b[ce[i]] -= Ae[4 * i + j] * f->v[ce[j]];
-    sp_pattern_add(as->pat, e, Ae, as->vals, skip);
+    sp_pattern_add(as->pat, e, ce, Ae, as->vals, skip);
     return 0;
 }
 

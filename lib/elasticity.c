@@ -333,8 +333,8 @@ static int assemble_element(void *ud, int e)
         return 1;
     double E = m->young && !isnan(m->young[e]) ? m->young[e] : as->E0;
     sp_elastic_element(&ev, E, as->nu, &as->eps[9 * as->nq * e], Ke, fe);
-    sp_pattern_add(as->pat, e, Ke, as->vals, as->pin);
     const int *c = &m->conn[m->type * e];
+    sp_pattern_add(as->pat, e, c, Ke, as->vals, as->pin);
     for (int a = 0; a < ev.nn; a++)
         for (int i = 0; i < 3; i++)
             if (!as->pin[3 * c[a] + i])

@@ -212,16 +212,15 @@ int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud)
     return bad < p->ne ? bad : -1;
 }
 
-void sp_pattern_add(const sp_pattern *p, int e, const double *Ke, double *values,
-                    const unsigned char *skip)
+void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *Ke,
+                    double *values, const unsigned char *skip)
 {
     int npe = p->npe, bs = p->bs, nd = npe * bs, bb = bs * bs;
     const int *offs = &p->offs[e * npe * npe];
-    /* the element's dofs (-1: skipped); offs[a][a] is the diagonal block
-     * of row conn[a], so its block column is that vertex */
+    /* the element's dofs (-1: skipped) */
     int dof[8 * 8], any = 0;
     for (int a = 0; a < npe; a++) {
-        int v = p->ci[offs[a * npe + a]];
+        int v = verts[a];
         for (int i = 0; i < bs; i++) {
             int d = bs * v + i, sk = skip && skip[d];
             dof[a * bs + i] = sk ? -1 : d;

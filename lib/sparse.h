@@ -55,11 +55,11 @@ void sp_pattern_free(sp_pattern *p);
 /* number of doubles of a values array: nnzb * bs * bs */
 size_t sp_pattern_nvalues(const sp_pattern *p);
 /* values += the element matrix Ke (nd x nd row-major, nd = npe*bs, local
- * dof a*bs+i) of element e; rows/columns of dofs with skip[dof] set are
- * left out (skip may be NULL). Elements of one colour may be added
- * concurrently. */
-void sp_pattern_add(const sp_pattern *p, int e, const double *Ke, double *values,
-                    const unsigned char *skip);
+ * dof a*bs+i) of element e, whose vertices are verts (npe); rows/columns
+ * of dofs with skip[dof] set are left out (skip may be NULL). Elements of
+ * one colour may be added concurrently. */
+void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *Ke,
+                    double *values, const unsigned char *skip);
 /* the diagonal entry of dof d */
 double *sp_pattern_diag(const sp_pattern *p, double *values, int d);
 /* y = A x (add = 0) or y += A x (add = 1) for a block CSR matrix of nr

@@ -57,7 +57,7 @@ static void assemble(const sprout_mesh *m, const sp_pattern *p, double *vals,
         static const double zero_strain[9 * SP_MAXQ];
         double fe[18];
         sp_elastic_element(&ev, E, nu, zero_strain, Ke, fe);
-        sp_pattern_add(p, e, Ke, vals, pin);
+        sp_pattern_add(p, e, &m->conn[4 * e], Ke, vals, pin);
     }
     for (int d = 0; d < p->n; d++)
         if (pin[d])
@@ -427,7 +427,7 @@ static void test_scalar(sprout_ctx *ctx)
                                            ev.dN[0][a][1] * ev.dN[0][c][1] +
                                            ev.dN[0][a][2] * ev.dN[0][c][2]) +
                                 (a == c ? 0.1 : 0.05) * ev.w[0] / 5; /* + mass */
-        sp_pattern_add(&p, e, Ke, vals, NULL);
+        sp_pattern_add(&p, e, &m->conn[4 * e], Ke, vals, NULL);
     }
     int n = p.n;
     double *b = malloc((size_t)n * sizeof *b), *x = calloc((size_t)n, sizeof *x);
