@@ -568,9 +568,22 @@ static double *view_data(lua_State *L, lview *v)
     return NULL;
 }
 
+/* The view of argument 1 of a metamethod. __index and __newindex run once
+ * per element read or written in a rule's loops, so they check the type
+ * against the metatable held as their upvalue, not by name through the
+ * registry as luaL_checkudata does (a third of their cost). */
+static lview *check_view_fast(lua_State *L)
+{
+    lview *v = lua_touserdata(L, 1);
+    if (!v || !lua_getmetatable(L, 1) || !lua_rawequal(L, -1, lua_upvalueindex(1)))
+        luaL_typeerror(L, 1, VIEW_MT);
+    lua_pop(L, 1);
+    return v;
+}
+
 static int view_index(lua_State *L)
 {
-    lview *v = luaL_checkudata(L, 1, VIEW_MT);
+    lview *v = check_view_fast(L);
     if (!lua_isinteger(L, 2)) {
         /* methods: v:fill(x), v:name() */
         luaL_getmetatable(L, VIEW_MT);
@@ -598,7 +611,7 @@ static int view_index(lua_State *L)
 
 static int view_newindex(lua_State *L)
 {
-    lview *v = luaL_checkudata(L, 1, VIEW_MT);
+    lview *v = check_view_fast(L);
     lua_Integer i = luaL_checkinteger(L, 2);
     double x = luaL_checknumber(L, 3);
     int n = sprout_mesh_num_vertices(v->m);
@@ -1136,9 +1149,11 @@ int luaopen_sprout(lua_State *L)
     }
     lua_pop(L, 1);
     if (luaL_newmetatable(L, VIEW_MT)) {
-        lua_pushcfunction(L, view_index);
+        lua_pushvalue(L, -1);
+        lua_pushcclosure(L, view_index, 1);
         lua_setfield(L, -2, "__index");
-        lua_pushcfunction(L, view_newindex);
+        lua_pushvalue(L, -1);
+        lua_pushcclosure(L, view_newindex, 1);
         lua_setfield(L, -2, "__newindex");
         lua_pushcfunction(L, view_len);
         lua_setfield(L, -2, "__len");
