@@ -46,7 +46,9 @@ void sp_elastic_element(const sp_elem_eval *ev, double E, double nu, const doubl
                 double dot = dN[a][0] * dN[b][0] + dN[a][1] * dN[b][1] + dN[a][2] * dN[b][2];
                 for (int i = 0; i < 3; i++)
                     for (int k = 0; k < 3; k++) {
-                        double v = w * (lam * dN[a][i] * dN[b][k] + mu * dN[a][k] * dN[b][i] +
+                        /* products formed so that K is symmetric to the
+                         * last bit, diagonal blocks included */
+                        double v = w * (lam * (dN[a][i] * dN[b][k]) + mu * (dN[a][k] * dN[b][i]) +
                                         (i == k ? mu * dot : 0));
                         Ke[(3 * a + i) * nd + 3 * b + k] += v;
                         if (b != a)

@@ -11,6 +11,7 @@
 
 #include "check.h"
 #include "elasticity.h"
+#include "element.h"
 #include "sprout.h"
 
 static uint64_t rng = 88172645463325252ULL;
@@ -325,10 +326,56 @@ static void inversion_and_retry(sprout_ctx *ctx)
     sprout_mesh_destroy(&m);
 }
 
+/* The element stiffness of random tets: exactly symmetric (the assembled
+ * rows of block (a, b) and (b, a) must be transposes to the last bit),
+ * rigid motions in its null space, and the load of a uniform target strain
+ * balanced (its forces sum to zero). */
+static void element_stiffness(sprout_ctx *ctx)
+{
+    sprout_mesh *m = irregular_cube(ctx);
+    double worst_rigid = 0, worst_sum = 0;
+    for (int e = 0; e < sprout_mesh_num_elements(m); e++) {
+        sp_elem_eval ev;
+        CHECK(sp_element_eval(m, sprout_mesh_positions(m), e, &ev) == 0);
+        double eps[9] = {0.3, 0.1, 0, 0.1, -0.2, 0.05, 0, 0.05, 0.7}, Ke[144], fe[12];
+        sp_elastic_element(&ev, 2.0, 0.3, eps, Ke, fe);
+        for (int i = 0; i < 12; i++)
+            for (int j = 0; j < 12; j++)
+                CHECK_MSG(Ke[12 * i + j] == Ke[12 * j + i], "element %d: K[%d][%d] %.17g != K[%d][%d] %.17g",
+                          e, i, j, Ke[12 * i + j], j, i, Ke[12 * j + i]);
+        /* K u = 0 for a translation and a rotation about z */
+        const int *c = &sprout_mesh_elements(m)[4 * e];
+        const double *x = sprout_mesh_positions(m);
+        double scale = 0;
+        for (int i = 0; i < 144; i++)
+            scale = fmax(scale, fabs(Ke[i]));
+        for (int mode = 0; mode < 2; mode++) {
+            double u[12];
+            for (int a = 0; a < 4; a++) {
+                const double *xa = &x[3 * c[a]];
+                u[3 * a] = mode ? -xa[1] : 1, u[3 * a + 1] = mode ? xa[0] : 0, u[3 * a + 2] = 0;
+            }
+            for (int i = 0; i < 12; i++) {
+                double s = 0;
+                for (int j = 0; j < 12; j++)
+                    s += Ke[12 * i + j] * u[j];
+                worst_rigid = fmax(worst_rigid, fabs(s) / scale);
+            }
+        }
+        for (int k = 0; k < 3; k++)
+            worst_sum = fmax(worst_sum, fabs(fe[k] + fe[3 + k] + fe[6 + k] + fe[9 + k]));
+    }
+    printf("element stiffness: symmetric to the bit; |K r| / max|K| <= %.1e for rigid r; "
+           "sum of loads %.1e\n", worst_rigid, worst_sum);
+    CHECK(worst_rigid < 1e-14 && worst_sum < 1e-14);
+    sprout_mesh_destroy(&m);
+}
+
 int main(void)
 {
     sprout_ctx *ctx;
     CHECK_OK(NULL, sprout_ctx_create(&ctx));
+    element_stiffness(ctx);
     patch_test(ctx);
     const double dts[3] = {0.01, 0.1, 0.3};
     for (int sphere = 0; sphere < 2; sphere++)
