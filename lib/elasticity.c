@@ -234,24 +234,58 @@ void sp_elastic_gradient(const sprout_mesh *m, const sp_geom *geom, int e, const
 /* u = U a with U the stored increments and a solving (U^T K U) a = U^T f:
  * the minimiser of the energy over their span. Columns that are nearly
  * dependent are dropped (pivoted Cholesky on the small Gram matrix). */
+_Static_assert(SP_NHIST <= SP_SPMV_MULTI, "one pass over the matrix for every increment");
+/* the Gram matrix of the increments h_i in the energy inner product,
+ * G_ij = h_j . (A h_i) for i <= j, and r_i = h_i . f, in one pass */
+typedef struct gram_args {
+    int k;
+    const double *const *h, *const *ah, *f;
+} gram_args;
+
+static void gram_chunk(void *ud, int lo, int hi, double *out)
+{
+    const gram_args *g = ud;
+    int w = 0;
+    for (int i = 0; i < g->k; i++) {
+        for (int j = i; j < g->k; j++) {
+            double s = 0;
+            for (int d = lo; d < hi; d++)
+                s += g->h[j][d] * g->ah[i][d];
+            out[w++] = s;
+        }
+        double s = 0;
+        for (int d = lo; d < hi; d++)
+            s += g->h[i][d] * g->f[d];
+        out[w++] = s;
+    }
+}
+
+_Static_assert(SP_NHIST <= SP_SPMV_MULTI, "one pass over the matrix for every increment");
+_Static_assert(SP_NHIST * (SP_NHIST + 3) / 2 <= SP_PAR_MAX_WIDTH, "one pass for the Gram matrix");
 static void galerkin_guess(const sp_pattern *pat, const double *vals, const double *f,
-                           const sp_solver *sv, int n, double *u)
+                           sp_solver *sv, int n, double *u)
 {
     int k = sv->n_prev == n ? sv->nhist : 0;
     double G[SP_NHIST * SP_NHIST], r[SP_NHIST], a[SP_NHIST];
     memset(u, 0, (size_t)n * sizeof *u);
     if (k == 0)
         return;
-    double *w = malloc((size_t)n * sizeof *w);
-    if (!w)
+    /* the k products in one pass over the matrix, then every inner
+     * product in one pass over the vectors */
+    if (!sv->aw && !(sv->aw = malloc((size_t)SP_NHIST * n * sizeof *sv->aw)))
         return;
-    for (int i = 0; i < k; i++) {
-        sp_pattern_spmv(pat, vals, sv->hist[i], w);
-        for (int j = 0; j < k; j++)
-            G[i * k + j] = sp_par_dot(sv->hist[j], w, n);
-        r[i] = sp_par_dot(sv->hist[i], f, n);
+    double *wk[SP_NHIST];
+    for (int i = 0; i < k; i++)
+        wk[i] = sv->aw + (size_t)i * n;
+    sp_pattern_spmv_multi(pat, vals, k, (const double *const *)sv->hist, wk);
+    gram_args ga = {k, (const double *const *)sv->hist, (const double *const *)wk, f};
+    double sums[SP_PAR_MAX_WIDTH];
+    sp_par_sum(n, k * (k + 3) / 2, gram_chunk, &ga, sums);
+    for (int i = 0, w = 0; i < k; i++) {
+        for (int j = i; j < k; j++, w++)
+            G[i * k + j] = G[j * k + i] = sums[w];
+        r[i] = sums[w++];
     }
-    free(w);
     /* Cholesky with a drop tolerance: keep the leading columns that are
      * independent enough (the newest first) */
     int keep = 0;
@@ -294,8 +328,11 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
 
 static void remember(sp_solver *sv, const double *u, int n)
 {
-    if (sv->n_prev != n)
+    if (sv->n_prev != n) {
         sv->nhist = 0;
+        free(sv->aw); /* sized for the old n */
+        sv->aw = NULL;
+    }
     double *last = sv->hist[SP_NHIST - 1];
     if (sv->nhist < SP_NHIST || !last) {
         free(last);

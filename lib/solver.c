@@ -408,6 +408,7 @@ void sp_solver_destroy(sp_solver **ps)
         free((*ps)->pool[k]);
     for (int k = 0; k < SP_NHIST; k++)
         free((*ps)->hist[k]);
+    free((*ps)->aw);
     free(*ps);
     *ps = NULL;
 }

@@ -70,6 +70,7 @@ typedef struct sp_solver {
 #define SP_NHIST 4
     double *hist[SP_NHIST]; /* the last displacement increments, newest first: */
     int nhist, n_prev;      /* the next initial guess is their Galerkin combination */
+    double *aw;             /* SP_NHIST * n_prev: their products with the matrix */
 } sp_solver;
 int sp_solver_get(sprout_ctx *ctx, sp_solver **out);
 /* A work array of at least n doubles from slot k of the pool (NULL: out of

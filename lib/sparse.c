@@ -324,6 +324,41 @@ void sp_bsr_spmv_f(int nr, const int *rp, const int *ci, const float *v, int br,
     SP_SPMV_BODY(spmv_rows_f)
 }
 
+/* y_j = A x_j for k vectors at once, rows [lo, hi), block size bs */
+SP_ALWAYS_INLINE void spmv_multi_rows(const sp_pattern *p, const double *v, int k,
+                                      const double *const *x, double *const *y, int lo, int hi,
+                                      int bs)
+{
+    for (int I = lo; I < hi; I++) {
+        double s[SP_SPMV_MULTI][8] = {{0}};
+        for (int q = p->rp[I]; q < p->rp[I + 1]; q++) {
+            const double *blk = v + (size_t)q * bs * bs;
+            size_t c = (size_t)p->ci[q] * bs;
+            for (int j = 0; j < k; j++)
+                for (int i = 0; i < bs; i++)
+                    for (int l = 0; l < bs; l++)
+                        s[j][i] += blk[i * bs + l] * x[j][c + l];
+        }
+        for (int j = 0; j < k; j++)
+            for (int i = 0; i < bs; i++)
+                y[j][(size_t)I * bs + i] = s[j][i];
+    }
+}
+
+void sp_pattern_spmv_multi(const sp_pattern *p, const double *values, int k,
+                           const double *const *x, double *const *y)
+{
+    int nr = p->nv, nchunk = (nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;
+    SP_PRAGMA(omp parallel for schedule(static) if (p->n >= SP_PAR_MIN))
+    for (int c = 0; c < nchunk; c++) {
+        int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < nr ? lo + SP_SPMV_ROWS : nr;
+        if (p->bs == 3)
+            spmv_multi_rows(p, values, k, x, y, lo, hi, 3);
+        else
+            spmv_multi_rows(p, values, k, x, y, lo, hi, p->bs);
+    }
+}
+
 void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y)
 {
     sp_bsr_spmv(p->nv, p->rp, p->ci, values, p->bs, p->bs, x, y, 0);

@@ -73,5 +73,10 @@ void sp_bsr_spmv_f(int nr, const int *rp, const int *ci, const float *v, int br,
                    const double *x, double *y, int add);
 /* y = A x (parallel over rows) */
 void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y);
+/* y[j] = A x[j] for k <= SP_SPMV_MULTI vectors in one pass over the matrix
+ * (each y[j] the same, to the bit, as sp_pattern_spmv's) */
+#define SP_SPMV_MULTI 4
+void sp_pattern_spmv_multi(const sp_pattern *p, const double *values, int k,
+                           const double *const *x, double *const *y);
 
 #endif

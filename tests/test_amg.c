@@ -324,6 +324,36 @@ static void test_dirichlet(sprout_ctx *ctx)
     problem_free(&pr);
 }
 
+/* sp_pattern_spmv_multi: k products in one pass, each equal to the bit
+ * to sp_pattern_spmv's */
+static void test_spmv_multi(sprout_ctx *ctx)
+{
+    problem pr;
+    problem_make(ctx, &pr, 6, 0.3, 1);
+    int n = pr.n;
+    double *x[SP_SPMV_MULTI], *y[SP_SPMV_MULTI], *z = malloc((size_t)n * sizeof *z);
+    for (int j = 0; j < SP_SPMV_MULTI; j++) {
+        x[j] = malloc((size_t)n * sizeof *x[j]);
+        y[j] = malloc((size_t)n * sizeof *y[j]);
+        for (int i = 0; i < n; i++)
+            x[j][i] = urand() - 0.5;
+    }
+    for (int k = 1; k <= SP_SPMV_MULTI; k++) {
+        sp_pattern_spmv_multi(&pr.p, pr.vals, k, (const double *const *)x, y);
+        int same = 1;
+        for (int j = 0; j < k; j++) {
+            sp_pattern_spmv(&pr.p, pr.vals, x[j], z);
+            same &= memcmp(z, y[j], (size_t)n * sizeof *z) == 0;
+        }
+        CHECK_MSG(same, "spmv_multi with %d vectors differs from spmv", k);
+    }
+    printf("  spmv_multi: 1..%d vectors equal to sp_pattern_spmv to the bit\n", SP_SPMV_MULTI);
+    for (int j = 0; j < SP_SPMV_MULTI; j++)
+        free(x[j]), free(y[j]);
+    free(z);
+    problem_free(&pr);
+}
+
 static void test_symmetry(sprout_ctx *ctx)
 {
     problem pr;
@@ -574,6 +604,7 @@ int main(int argc, char **argv)
     o.coarse_max = 10; /* deeper hierarchy */
     int hd = solve_case(ctx, 9, 0.3, 1, &o, 1, NULL, NULL);
     CHECK(hd > 0 && hd < 100);
+    test_spmv_multi(ctx);
     test_symmetry(ctx);
     test_stale(ctx);
     test_dirichlet(ctx);
