@@ -13,6 +13,22 @@ if(SPROUT_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# For the CPU of the machine that builds: AVX2/FMA in the AMG kernels make
+# the 13k-vertex elastic solve ~15% cheaper (bench/README.md section 1).
+# Off by default, so that a plain CMake build (a package) runs on any
+# x86-64; the Makefile's builds, which run where they are built, turn it on.
+# Results differ from a portable build's in the last bits (FMA contraction),
+# never by more than the solver tolerance.
+option(SPROUT_NATIVE "Compile for this machine's CPU (-march=native)" OFF)
+if(SPROUT_NATIVE)
+  include(CheckCCompilerFlag)
+  check_c_compiler_flag(-march=native SPROUT_HAVE_MARCH_NATIVE)
+  if(SPROUT_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  else()
+    message(WARNING "SPROUT_NATIVE: the compiler does not take -march=native; building portably")
+  endif()
+endif()
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)

@@ -3,6 +3,9 @@
 # the whole test suite. A thin layer over CMake, as Neovim's Makefile is.
 BUILD ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+# compiled for this machine's CPU (CMake option SPROUT_NATIVE): these builds
+# run where they are built; NATIVE=OFF gives a portable one
+NATIVE ?= ON
 export OPENBLAS_NUM_THREADS ?= 1
 
 .PHONY: all deps build demo test test-sanitize bench clean
@@ -13,7 +16,7 @@ deps:
 	@bash .ci/deps.sh
 
 build: deps
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPROUT_NATIVE=$(NATIVE)
 	cmake --build $(BUILD) -j$(JOBS)
 
 demo: build
