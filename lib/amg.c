@@ -135,6 +135,7 @@ static int to_single(bsr *a)
     a->f = malloc((nv ? nv : 1) * sizeof *a->f);
     if (!a->f)
         return -1;
+    SP_PRAGMA(omp parallel for schedule(static) if (nv >= SP_PAR_MIN))
     for (size_t i = 0; i < nv; i++)
         a->f[i] = (float)a->v[i];
     free(a->v);
