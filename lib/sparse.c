@@ -238,6 +238,11 @@ void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *
             }
         return;
     }
+    if (!any && bs == 1) {
+        for (int ab = 0; ab < npe * npe; ab++)
+            values[offs[ab]] += Ke[ab];
+        return;
+    }
     for (int a = 0; a < npe; a++)
         for (int b = 0; b < npe; b++) {
             double *blk = values + (size_t)offs[a * npe + b] * bb;
