@@ -423,6 +423,29 @@ static void test_baseline(sprout_ctx *ctx)
     CHECK_OK(ctx, sp_amg_pcg(ctx, ua, &pr.p, pr.vals, b, x, 1e-10, 2000, &uits, &rr));
     printf("  unsmoothed aggregation: %d iterations\n", uits);
     CHECK(uits > its);
+    /* two sweeps before and after (the general sweep kernels): fewer
+     * iterations, and the V-cycle still symmetric */
+    sp_amg_default_opts(&o);
+    o.sweeps = 2;
+    sp_amg *s2;
+    CHECK_OK(ctx, sp_amg_setup_opts(ctx, &pr.p, pr.vals, pr.m->x, pr.pin, &o, &s2));
+    memset(x, 0, (size_t)n * sizeof *x);
+    int sits;
+    CHECK_OK(ctx, sp_amg_pcg(ctx, s2, &pr.p, pr.vals, b, x, 1e-10, 500, &sits, &rr));
+    CHECK(true_relres(&pr, b, x) <= 1.01e-10);
+    double *y1 = malloc((size_t)n * sizeof *y1), *y2 = malloc((size_t)n * sizeof *y2),
+           *My1 = malloc((size_t)n * sizeof *My1), *My2 = malloc((size_t)n * sizeof *My2);
+    for (int i = 0; i < n; i++)
+        y1[i] = urand() - 0.5, y2[i] = urand() - 0.5;
+    sp_amg_apply(s2, y1, My1);
+    sp_amg_apply(s2, y2, My2);
+    double a12 = dot(y2, My1, n), a21 = dot(y1, My2, n);
+    double sc = sqrt(dot(y1, My1, n) * dot(y2, My2, n));
+    printf("  two sweeps: %d iterations (one sweep: %d); symmetry %.1e\n", sits, its,
+           fabs(a12 - a21) / sc);
+    CHECK(sits < its && fabs(a12 - a21) <= 1e-10 * sc);
+    free(y1), free(y2), free(My1), free(My2);
+    sp_amg_destroy(&s2);
     /* translations only as near-null space (coords NULL): converges, slower */
     sp_amg *ta;
     CHECK_OK(ctx, sp_amg_setup(ctx, &pr.p, pr.vals, NULL, pr.pin, &ta));
