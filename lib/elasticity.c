@@ -362,6 +362,40 @@ typedef struct assembly {
 } assembly;
 
 /* element e into K and f (sp_pattern_foreach: rows of its own vertices) */
+/* A linear tet none of whose dofs is pinned, added straight into the
+ * matrix: block (a, b) and its transpose as they are formed, with the
+ * same products as sp_elastic_element (so the same bits), without the
+ * 12 x 12 buffer to clear, fill and read back. */
+static void add_free_tet(const assembly *as, int e, const sp_elem_eval *ev, double E,
+                         const double *t, double *fe)
+{
+    double nu = as->nu, lam = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+    double w = ev->w[0], tr = t[0] + t[4] + t[8], sig[9];
+    const double(*dN)[3] = ev->dN[0];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            sig[3 * i + j] = 2 * mu * 0.5 * (t[3 * i + j] + t[3 * j + i]) + (i == j ? lam * tr : 0);
+    const int *offs = &as->pat->offs[16 * e];
+    for (int a = 0; a < 4; a++) {
+        for (int i = 0; i < 3; i++)
+            fe[3 * a + i] = 0 + w * (sig[3 * i] * dN[a][0] + sig[3 * i + 1] * dN[a][1] +
+                                     sig[3 * i + 2] * dN[a][2]);
+        for (int b = a; b < 4; b++) {
+            double dot = dN[a][0] * dN[b][0] + dN[a][1] * dN[b][1] + dN[a][2] * dN[b][2];
+            double *ab = as->vals + (size_t)9 * offs[4 * a + b];
+            double *ba = as->vals + (size_t)9 * offs[4 * b + a];
+            for (int i = 0; i < 3; i++)
+                for (int k = 0; k < 3; k++) {
+                    double v = 0 + w * (lam * (dN[a][i] * dN[b][k]) + mu * (dN[a][k] * dN[b][i]) +
+                                        (i == k ? mu * dot : 0));
+                    ab[3 * i + k] += v;
+                    if (b != a)
+                        ba[3 * k + i] += v;
+                }
+        }
+    }
+}
+
 static int assemble_element(void *ud, int e)
 {
     const assembly *as = ud;
@@ -371,9 +405,16 @@ static int assemble_element(void *ud, int e)
     if (sp_geom_eval(as->geom, m, e, &ev))
         return 1;
     double E = m->young && !isnan(m->young[e]) ? m->young[e] : as->E0;
-    sp_elastic_element(&ev, E, as->nu, &as->eps[9 * as->nq * e], Ke, fe);
     const int *c = &m->conn[m->type * e];
-    sp_pattern_add(as->pat, e, c, Ke, as->vals, as->pin);
+    int pinned = 0;
+    for (int a = 0; a < ev.nn; a++)
+        pinned |= as->pin[3 * c[a]] | as->pin[3 * c[a] + 1] | as->pin[3 * c[a] + 2];
+    if (m->type == SPROUT_T4 && as->nq == 1 && !pinned) {
+        add_free_tet(as, e, &ev, E, &as->eps[9 * e], fe);
+    } else {
+        sp_elastic_element(&ev, E, as->nu, &as->eps[9 * as->nq * e], Ke, fe);
+        sp_pattern_add(as->pat, e, c, Ke, as->vals, as->pin);
+    }
     for (int a = 0; a < ev.nn; a++)
         for (int i = 0; i < 3; i++)
             if (!as->pin[3 * c[a] + i])
