@@ -62,16 +62,17 @@ static int assemble_element(void *ud, int e)
     if (sp_geom_eval(as->geom, m, e, &ev))
         return 1;
     const int *ce = &m->conn[m->type * e];
-    double Ae[16], V = ev.w[0];
+    double Ae[16], V = ev.w[0], cv[4];
+    for (int j = 0; j < 4; j++)
+        cv[j] = f->v[ce[j]] + as->dt * (f->prod ? f->prod[ce[j]] : 0);
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 4; j++) {
             double Mij = V / 20.0 * (i == j ? 2 : 1);
             double Lij = V * (ev.dN[0][i][0] * ev.dN[0][j][0] + ev.dN[0][i][1] * ev.dN[0][j][1] +
                               ev.dN[0][i][2] * ev.dN[0][j][2]);
             Ae[4 * i + j] = as->mfac * Mij + as->lfac * Lij;
-            double cj = f->v[ce[j]] + as->dt * (f->prod ? f->prod[ce[j]] : 0);
             if (!(skip && skip[ce[i]]))
-                b[ce[i]] += Mij * cj;
+                b[ce[i]] += Mij * cv[j];
         }
     /* clamped columns move to the right-hand side */
     for (int i = 0; i < 4; i++)
