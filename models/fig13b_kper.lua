@@ -8,7 +8,7 @@
 -- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
 -- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
 -- Measured (tests/lua/refined_scenes.lua): extents 17.73, 17.69, 6.80; upper pole 5.00 below the rim (0.74 of the height).
--- Cost: 1,536 -> 57,508 tets (12,083 vertices), 45 steps, 3.4 s; min quality 0.145 throughout.
+-- Cost: 1,536 -> 57,488 tets (12,077 vertices), 45 steps, 3.9 s; min quality 0.145 throughout.
 -- Run: build/sprout run models/fig13b_kper.lua -o /tmp/fig13b_kper
 local sprout = require "sprout"
 
