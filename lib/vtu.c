@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "internal.h"
+#include "parallel.h"
 
 enum { VTK_TETRA = 10, VTK_WEDGE = 13 };
 
@@ -150,13 +151,51 @@ static void b64_end(b64 *b)
     b->nout = 0;
 }
 
+/* base64 of in[0..n) into out, in parallel: every 3-byte group is encoded
+ * on its own, so any split of the groups gives the same bytes */
+static size_t b64_all(const unsigned char *in, size_t n, char *out)
+{
+    size_t ng = (n + 2) / 3;
+    SP_PRAGMA(omp parallel for schedule(static) if (ng >= 16 * SP_PAR_MIN))
+    for (size_t g = 0; g < ng; g++) {
+        size_t i = 3 * g;
+        int k = n - i < 3 ? (int)(n - i) : 3;
+        unsigned v = (unsigned)in[i] << 16 | (unsigned)(k > 1 ? in[i + 1] : 0) << 8 |
+                     (unsigned)(k > 2 ? in[i + 2] : 0);
+        char *o = out + 4 * g;
+        o[0] = B64[v >> 18 & 63];
+        o[1] = B64[v >> 12 & 63];
+        o[2] = k > 1 ? B64[v >> 6 & 63] : '=';
+        o[3] = k > 2 ? B64[v & 63] : '=';
+    }
+    return 4 * ng;
+}
+
 static void put_binary(FILE *f, const void *data, size_t nbytes, int zeros)
 {
+    /* the byte count and the data in one buffer, encoded at once; without
+     * the memory for that, the same bytes by the streaming encoder */
+    uint64_t hdr = (uint64_t)nbytes;
+    size_t total = sizeof hdr + nbytes;
+    unsigned char *in = zeros ? calloc(total, 1) : malloc(total);
+    char *out = in ? malloc(4 * ((total + 2) / 3)) : NULL;
+    if (in && out) {
+        memcpy(in, &hdr, sizeof hdr);
+        if (!zeros)
+            memcpy(in + sizeof hdr, data, nbytes);
+        fputs("          ", f);
+        fwrite(out, 1, b64_all(in, total, out), f);
+        fputc('\n', f);
+        free(in);
+        free(out);
+        return;
+    }
+    free(in);
+    free(out);
     b64 b;
     b.f = f;
     b.n = 0;
     b.nout = 0;
-    uint64_t hdr = (uint64_t)nbytes;
     fputs("          ", f);
     b64_put(&b, &hdr, sizeof hdr);
     if (zeros) {
@@ -270,9 +309,11 @@ static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m, double *wor
     put_doubles(f, binary, "vorticity", 3, ne, m->out_vort);
     put_doubles(f, binary, "polarity", 3, ne, m->out_pol);
     put_doubles(f, binary, "polarity2", 3, ne, m->out_pol2);
+    SP_PAR_FOR(ne)
     for (size_t e = 0; e < ne; e++)
         work[e] = sprout_mesh_element_volume(m, (int)e);
     put_doubles(f, binary, "volume", 1, ne, work);
+    SP_PAR_FOR(ne)
     for (size_t e = 0; e < ne; e++)
         work[e] = sprout_mesh_element_quality(m, (int)e);
     put_doubles(f, binary, "quality", 1, ne, work);
