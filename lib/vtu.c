@@ -173,18 +173,30 @@ static size_t b64_all(const unsigned char *in, size_t n, char *out)
 
 static void put_binary(FILE *f, const void *data, size_t nbytes, int zeros)
 {
-    /* the byte count and the data in one buffer, encoded at once; without
-     * the memory for that, the same bytes by the streaming encoder */
+    /* the byte count followed by the data, in pieces of B64_PIECE bytes (a
+     * multiple of 3, so the pieces' encodings join up), each gathered into
+     * a buffer and encoded in parallel; without the memory for the
+     * buffers, the same bytes by the streaming encoder */
+    enum { B64_PIECE = 3 << 20 };
     uint64_t hdr = (uint64_t)nbytes;
     size_t total = sizeof hdr + nbytes;
-    unsigned char *in = zeros ? calloc(total, 1) : malloc(total);
-    char *out = in ? malloc(4 * ((total + 2) / 3)) : NULL;
+    size_t cap = total < B64_PIECE ? total : B64_PIECE;
+    unsigned char *in = malloc(cap);
+    char *out = in ? malloc(4 * ((cap + 2) / 3)) : NULL;
     if (in && out) {
-        memcpy(in, &hdr, sizeof hdr);
-        if (!zeros)
-            memcpy(in + sizeof hdr, data, nbytes);
+        const unsigned char *src = data;
         fputs("          ", f);
-        fwrite(out, 1, b64_all(in, total, out), f);
+        for (size_t pos = 0; pos < total; pos += cap) {
+            size_t len = total - pos < cap ? total - pos : cap, k = 0;
+            for (; pos + k < sizeof hdr && k < len; k++) /* the byte count */
+                in[k] = ((const unsigned char *)&hdr)[pos + k];
+            size_t d = pos + k - sizeof hdr; /* offset into the data */
+            if (zeros)
+                memset(in + k, 0, len - k);
+            else
+                memcpy(in + k, src + d, len - k);
+            fwrite(out, 1, b64_all(in, len, out), f);
+        }
         fputc('\n', f);
         free(in);
         free(out);

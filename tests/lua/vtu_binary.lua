@@ -65,5 +65,36 @@ check(#types == m:nelements() and types[1] == 10, "types")
 local g = array(text, "specified_growth", "<d")
 check(#g == 9 * m:nelements() and math.abs(g[1] - m:output("specified_growth", 1)) == 0, "specified_growth")
 print(string.format("binary .vtu decodes exactly: %d points, %d cells", m:nvertices(), m:nelements()))
+
+-- a mesh whose cell arrays exceed the writer's 3 MiB encoding pieces, so
+-- that several pieces join up: every value of a 9-component array and the
+-- points, bit for bit
+local big = sprout.sphere { radius = 1, resolution = 10 }
+big:step(function(m)
+  local X, Y, Z = m:initial_coords()
+  local K, K2 = m:field("KPAR"), m:field("KPER")
+  for i = 1, #X do K[i], K2[i] = X[i] ^ 2 + 0.1 * Y[i], 0.2 * Z[i] ^ 2 end
+end)
+path = os.tmpname()
+big:write_vtu(path)
+f = assert(io.open(path, "rb")); text = f:read("a"); f:close(); os.remove(path)
+local ne = big:nelements()
+check(9 * 8 * ne > 3 * 1024 * 1024, "the test mesh is too small to need several pieces")
+local G = array(text, "resultant_growth", "<d")
+local ge = #G == 9 * ne
+for e = 1, ne do
+  local t = { big:output("resultant_growth", e) }
+  for k = 1, 9 do ge = ge and G[9 * (e - 1) + k] == t[k] end
+end
+check(ge, "resultant_growth of the large mesh not bit-exact")
+pts = array(text, "Points", "<d")
+exact = #pts == 3 * big:nvertices()
+for i = 1, big:nvertices() do
+  local x, y, z = big:position(i)
+  exact = exact and pts[3 * i - 2] == x and pts[3 * i - 1] == y and pts[3 * i] == z
+end
+check(exact, "points of the large mesh not bit-exact")
+print(string.format("large binary .vtu (%d cells, %.1f MiB per 9-component array) decodes exactly",
+  ne, 9 * 8 * ne / 2 ^ 20))
 if failures > 0 then error(failures .. " check(s) failed") end
 print("all checks passed")
