@@ -21,6 +21,10 @@ end
 local function array(text, name, fmt)
   local body = text:match('Name="' .. name .. '"[^>]*format="binary">%s*(.-)%s*</DataArray>')
   check(body ~= nil, "no binary array " .. name)
+  body = body:gsub("%s", "")
+  -- one base64 stream: padding only at its very end
+  local eq = body:find("=", 1, true)
+  check(eq == nil or eq >= #body - 1, name .. ": '=' inside the base64 stream, at " .. tostring(eq))
   local raw = unbase64(body)
   local nbytes = string.unpack("<I8", raw)
   check(nbytes == #raw - 8, name .. ": header says " .. nbytes .. " bytes, payload has " .. (#raw - 8))
