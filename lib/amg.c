@@ -370,73 +370,96 @@ SP_INLINE void gemm_k(const double *A, const double *B, double *C, int m, int k,
         }
 }
 
-/* C = A B (Gustavson, two passes); with upper, only the blocks J >= I. */
+/* C = A B (Gustavson, two passes); with upper, only the blocks J >= I.
+ * Rows in parallel, each thread with its own marker array: a row's blocks
+ * and their sums come out the same for any number of threads. */
 SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, int upper)
 {
-    int nr = A->nr, nc = B->nc;
-    int *mark = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
+    int nr = A->nr, nc = B->nc, fail = 0;
     int *rp = malloc(((size_t)nr + 1) * sizeof *rp);
-    if (!mark || !rp) {
-        free(mark);
-        free(rp);
+    if (!rp)
         return -1;
-    }
-    for (int j = 0; j < nc; j++)
-        mark[j] = -1;
-    size_t cnt = 0;
-    rp[0] = 0;
-    for (int I = 0; I < nr; I++) {
-        for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
-            int K = A->ci[q];
-            for (int t = B->rp[K]; t < B->rp[K + 1]; t++) {
-                int J = B->ci[t];
-                if (upper && J < I)
-                    continue;
-                if (mark[J] != I) {
+    memset(C, 0, sizeof *C);
+    /* pass 1: each row's block count */
+    SP_PRAGMA(omp parallel if (nr * m >= SP_PAR_MIN) reduction(| : fail))
+    {
+        int *mark = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
+        if (!mark)
+            fail = 1;
+        for (int j = 0; mark && j < nc; j++)
+            mark[j] = -1;
+        SP_PRAGMA(omp for schedule(static))
+        for (int I = 0; I < nr; I++) {
+            int cnt = 0;
+            for (int q = A->rp[I]; mark && q < A->rp[I + 1]; q++) {
+                int K = A->ci[q];
+                for (int t = B->rp[K]; t < B->rp[K + 1]; t++) {
+                    int J = B->ci[t];
+                    if ((upper && J < I) || mark[J] == I)
+                        continue;
                     mark[J] = I;
                     cnt++;
                 }
             }
+            rp[I + 1] = cnt;
         }
-        if (cnt > INT32_MAX) {
-            free(mark);
-            free(rp);
-            return -1;
-        }
+        free(mark);
+    }
+    size_t cnt = 0;
+    rp[0] = 0;
+    for (int I = 0; I < nr && !fail; I++) {
+        cnt += (size_t)rp[I + 1];
+        if (cnt > INT32_MAX)
+            fail = 1;
         rp[I + 1] = (int)cnt;
     }
-    memset(C, 0, sizeof *C);
+    if (fail) {
+        free(rp);
+        return -1;
+    }
     C->nr = nr, C->nc = nc, C->br = m, C->bc = n;
     C->rp = rp;
     C->ci = malloc((cnt ? cnt : 1) * sizeof *C->ci);
     C->v = malloc((cnt ? cnt : 1) * (size_t)m * n * sizeof *C->v);
     if (!C->ci || !C->v) {
-        free(mark);
         bsr_free(C);
         return -1;
     }
-    for (int j = 0; j < nc; j++)
-        mark[j] = -1;
-    for (int I = 0; I < nr; I++) {
-        int pos = rp[I];
-        for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
-            int K = A->ci[q];
-            const double *a = A->v + (size_t)q * m * k;
-            for (int t = B->rp[K]; t < B->rp[K + 1]; t++) {
-                int J = B->ci[t];
-                if (upper && J < I)
-                    continue;
-                if (mark[J] < rp[I]) {
-                    mark[J] = pos;
-                    C->ci[pos] = J;
-                    memset(C->v + (size_t)pos * m * n, 0, (size_t)m * n * sizeof(double));
-                    pos++;
+    /* pass 2: the blocks, in the order a row first meets them */
+    SP_PRAGMA(omp parallel if (nr * m >= SP_PAR_MIN) reduction(| : fail))
+    {
+        int *mark = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
+        if (!mark)
+            fail = 1;
+        for (int j = 0; mark && j < nc; j++)
+            mark[j] = -1;
+        /* a thread's rows ascend, so a marker below rp[I] is an earlier row's */
+        SP_PRAGMA(omp for schedule(static))
+        for (int I = 0; I < nr; I++) {
+            int pos = rp[I];
+            for (int q = A->rp[I]; mark && q < A->rp[I + 1]; q++) {
+                int K = A->ci[q];
+                const double *a = A->v + (size_t)q * m * k;
+                for (int t = B->rp[K]; t < B->rp[K + 1]; t++) {
+                    int J = B->ci[t];
+                    if (upper && J < I)
+                        continue;
+                    if (mark[J] < rp[I]) {
+                        mark[J] = pos;
+                        C->ci[pos] = J;
+                        memset(C->v + (size_t)pos * m * n, 0, (size_t)m * n * sizeof(double));
+                        pos++;
+                    }
+                    gemm_k(a, B->v + (size_t)t * k * n, C->v + (size_t)mark[J] * m * n, m, k, n);
                 }
-                gemm_k(a, B->v + (size_t)t * k * n, C->v + (size_t)mark[J] * m * n, m, k, n);
             }
         }
+        free(mark);
     }
-    free(mark);
+    if (fail) {
+        bsr_free(C);
+        return -1;
+    }
     return 0;
 }
 
