@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Side-by-side step timing of several builds (bench/README.md section 1):
-# N rounds, each running bench/step_phases.lua once per build in turn, so
+# N rounds, each running bench/step_bench.lua phases once per build in turn, so
 # that the machine's bursts of load fall on every build alike; prints, per
 # build, the median and the minimum over the rounds of each phase's
 # per-step median.
@@ -16,7 +16,7 @@ out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 for _ in $(seq "$N"); do
   for b in "$@"; do
-    echo "$b $("$b/sprout" script bench/step_phases.lua "$R" "$S")" >>"$out"
+    echo "$b $("$b/sprout" script bench/step_bench.lua phases "$R" "$S")" >>"$out"
   done
 done
 for b in "$@"; do

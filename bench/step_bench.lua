@@ -7,8 +7,14 @@
 -- hierarchy), with peak memory; then, on a ~100k-vertex sphere, the AMG
 -- path's step and the interaction loop alone.
 -- usage: build/sprout script bench/step_bench.lua [RESOLUTION [STEPS [BIGRES]]]
-local res = tonumber(arg and arg[1]) or 11
-local steps = tonumber(arg and arg[2]) or 10
+--    or: build/sprout script bench/step_bench.lua phases [RESOLUTION [STEPS]]
+-- The second form (for bench/compare_builds.sh) runs the stale-AMG path
+-- alone, without output, and prints one line of "phase seconds" pairs:
+-- the medians over steps 2..STEPS.
+local phases = arg and arg[1] == "phases"
+local a0 = phases and 1 or 0
+local res = tonumber(arg and arg[a0 + 1]) or 11
+local steps = tonumber(arg and arg[a0 + 2]) or (phases and 12 or 10)
 local bigres = tonumber(arg and arg[3]) or 22
 
 local function rule(m)
@@ -31,7 +37,7 @@ end
 
 local cols = { "t_interaction", "t_diffusion", "t_assembly", "t_factor", "t_solve", "t_output", "t_total" }
 local PATHS = { direct = { "direct", "cholesky" }, stale = { "stale", "cholesky" }, amg = { "stale", "amg" } }
-local function run_path(path, res, steps)
+local function run_path(path, res, steps, no_output)
   sprout.options { dt = 0.1, poisson = 0, solver = PATHS[path][1], preconditioner = PATHS[path][2] }
   local m = sprout.sphere { radius = 1, resolution = res }
   m:add_field("GF")
@@ -43,10 +49,13 @@ local function run_path(path, res, steps)
   for s = 1, steps do
     m:step(rule)
     local st = m:stats()
-    local t0 = sprout.clock()
-    m:write_vtu(out)
-    st.t_output = sprout.clock() - t0
-    st.t_total = st.t_total + st.t_output
+    st.t_output = 0
+    if not no_output then
+      local t0 = sprout.clock()
+      m:write_vtu(out)
+      st.t_output = sprout.clock() - t0
+      st.t_total = st.t_total + st.t_output
+    end
     if s == 1 then first = st else
       for _, c in ipairs(cols) do table.insert(rows[c], st[c]) end
       its[#its + 1] = st.iterations
@@ -54,6 +63,15 @@ local function run_path(path, res, steps)
   end
   os.remove(out)
   return { rows = rows, first = first, its = its, nv = m:nvertices(), ne = m:nelements() }
+end
+if phases then
+  local r = run_path("amg", res, steps, true)
+  local out = {}
+  for _, c in ipairs { "t_interaction", "t_diffusion", "t_assembly", "t_solve", "t_total" } do
+    out[#out + 1] = string.format("%s %.4f", c:sub(3), median(r.rows[c]))
+  end
+  print(table.concat(out, "  "))
+  return
 end
 local results = {}
 for _, p in ipairs { "direct", "stale", "amg" } do results[p] = run_path(p, res, steps) end
