@@ -370,6 +370,15 @@ SP_INLINE void gemm_k(const double *A, const double *B, double *C, int m, int k,
         }
 }
 
+/* a thread's marker array for spgemm_k: nc entries of -1 (NULL: no memory) */
+static int *new_marks(int nc)
+{
+    int *mark = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
+    for (int j = 0; mark && j < nc; j++)
+        mark[j] = -1;
+    return mark;
+}
+
 /* C = A B (Gustavson, two passes); with upper, only the blocks J >= I.
  * Rows in parallel, each thread with its own marker array: a row's blocks
  * and their sums come out the same for any number of threads. */
@@ -383,11 +392,9 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, 
     /* pass 1: each row's block count */
     SP_PRAGMA(omp parallel if (nr * m >= SP_PAR_MIN) reduction(| : fail))
     {
-        int *mark = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
+        int *mark = new_marks(nc);
         if (!mark)
             fail = 1;
-        for (int j = 0; mark && j < nc; j++)
-            mark[j] = -1;
         SP_PRAGMA(omp for schedule(static))
         for (int I = 0; I < nr; I++) {
             int cnt = 0;
@@ -428,11 +435,9 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, 
     /* pass 2: the blocks, in the order a row first meets them */
     SP_PRAGMA(omp parallel if (nr * m >= SP_PAR_MIN) reduction(| : fail))
     {
-        int *mark = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
+        int *mark = new_marks(nc);
         if (!mark)
             fail = 1;
-        for (int j = 0; mark && j < nc; j++)
-            mark[j] = -1;
         /* a thread's rows ascend, so a marker below rp[I] is an earlier row's */
         SP_PRAGMA(omp for schedule(static))
         for (int I = 0; I < nr; I++) {
