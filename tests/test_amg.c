@@ -354,6 +354,23 @@ static void test_spmv_multi(sprout_ctx *ctx)
     problem_free(&pr);
 }
 
+/* The V-cycle M on two random vectors x, y: |y.Mx - x.My| relative to
+ * sqrt(x.Mx y.My) (its asymmetry), after checking x.Mx > 0 and y.My > 0
+ * (positive definite); x, Mx are left in the caller's arrays. */
+static double vcycle_asymmetry(const sp_amg *amg, int n, double *x, double *Mx)
+{
+    double *y = malloc((size_t)n * sizeof *y), *My = malloc((size_t)n * sizeof *My);
+    for (int i = 0; i < n; i++)
+        x[i] = urand() - 0.5, y[i] = urand() - 0.5;
+    sp_amg_apply(amg, x, Mx);
+    sp_amg_apply(amg, y, My);
+    double a = dot(y, Mx, n), b = dot(x, My, n);
+    CHECK(dot(x, Mx, n) > 0 && dot(y, My, n) > 0);
+    double rel = fabs(a - b) / sqrt(dot(x, Mx, n) * dot(y, My, n));
+    free(y), free(My);
+    return rel;
+}
+
 static void test_symmetry(sprout_ctx *ctx)
 {
     problem pr;
@@ -363,17 +380,9 @@ static void test_symmetry(sprout_ctx *ctx)
     CHECK_OK(ctx, sp_amg_setup(ctx, &pr.p, pr.vals, pr.m->x, pr.pin, &amg));
     double *x = malloc((size_t)n * sizeof *x), *y = malloc((size_t)n * sizeof *y),
            *Mx = malloc((size_t)n * sizeof *Mx), *My = malloc((size_t)n * sizeof *My);
-    for (int i = 0; i < n; i++)
-        x[i] = urand() - 0.5, y[i] = urand() - 0.5;
-    sp_amg_apply(amg, x, Mx);
-    sp_amg_apply(amg, y, My);
-    double a = dot(y, Mx, n), b = dot(x, My, n);
-    double scale = sqrt(dot(x, Mx, n) * dot(y, My, n));
-    printf("  V-cycle symmetry: y.Mx = %.15e, x.My = %.15e, rel diff %.1e\n", a, b,
-           fabs(a - b) / scale);
-    CHECK_MSG(fabs(a - b) <= 1e-10 * scale, "y.Mx %.17g x.My %.17g", a, b);
-    /* positive definite: x.Mx > 0 */
-    CHECK(dot(x, Mx, n) > 0 && dot(y, My, n) > 0);
+    double asym = vcycle_asymmetry(amg, n, x, Mx);
+    printf("  V-cycle symmetry: |y.Mx - x.My| / sqrt(x.Mx y.My) = %.1e\n", asym);
+    CHECK_MSG(asym <= 1e-10, "V-cycle asymmetry %g", asym);
     /* apply is deterministic and linear: M(2x) = 2 Mx */
     for (int i = 0; i < n; i++)
         y[i] = 2 * x[i];
@@ -433,18 +442,11 @@ static void test_baseline(sprout_ctx *ctx)
     int sits;
     CHECK_OK(ctx, sp_amg_pcg(ctx, s2, &pr.p, pr.vals, b, x, 1e-10, 500, &sits, &rr));
     CHECK(true_relres(&pr, b, x) <= 1.01e-10);
-    double *y1 = malloc((size_t)n * sizeof *y1), *y2 = malloc((size_t)n * sizeof *y2),
-           *My1 = malloc((size_t)n * sizeof *My1), *My2 = malloc((size_t)n * sizeof *My2);
-    for (int i = 0; i < n; i++)
-        y1[i] = urand() - 0.5, y2[i] = urand() - 0.5;
-    sp_amg_apply(s2, y1, My1);
-    sp_amg_apply(s2, y2, My2);
-    double a12 = dot(y2, My1, n), a21 = dot(y1, My2, n);
-    double sc = sqrt(dot(y1, My1, n) * dot(y2, My2, n));
-    printf("  two sweeps: %d iterations (one sweep: %d); symmetry %.1e\n", sits, its,
-           fabs(a12 - a21) / sc);
-    CHECK(sits < its && fabs(a12 - a21) <= 1e-10 * sc);
-    free(y1), free(y2), free(My1), free(My2);
+    double *y1 = malloc((size_t)n * sizeof *y1), *My1 = malloc((size_t)n * sizeof *My1);
+    double asym = vcycle_asymmetry(s2, n, y1, My1);
+    printf("  two sweeps: %d iterations (one sweep: %d); symmetry %.1e\n", sits, its, asym);
+    CHECK(sits < its && asym <= 1e-10);
+    free(y1), free(My1);
     sp_amg_destroy(&s2);
     /* translations only as near-null space (coords NULL): converges, slower */
     sp_amg *ta;
