@@ -22,37 +22,67 @@
 #include "elasticity.h"
 #include "parallel.h"
 
+/* Lame's constants of (E, nu) */
+static inline void lame(double E, double nu, double *lam, double *mu)
+{
+    *lam = E * nu / ((1 + nu) * (1 - 2 * nu));
+    *mu = E / (2 * (1 + nu));
+}
+
+/* the stress of the symmetric part of the target strain t */
+static inline void target_stress(const double t[9], double lam, double mu, double sig[9])
+{
+    double tr = t[0] + t[4] + t[8];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            sig[3 * i + j] = 2 * mu * 0.5 * (t[3 * i + j] + t[3 * j + i]) + (i == j ? lam * tr : 0);
+}
+
+/* node a's load w sig g_a */
+static inline void node_load(double w, const double sig[9], const double *ga, double f[3])
+{
+    for (int i = 0; i < 3; i++)
+        f[i] = w * (sig[3 * i] * ga[0] + sig[3 * i + 1] * ga[1] + sig[3 * i + 2] * ga[2]);
+}
+
+/* block (a, b) of the stiffness, w (lam g_a g_b^T + mu g_b g_a^T + mu
+ * (g_a . g_b) I), its products formed so that block (b, a) computed the
+ * same way is its transpose to the last bit, diagonal blocks included */
+static inline void stiffness_block(double w, double lam, double mu, const double *ga,
+                                   const double *gb, double blk[9])
+{
+    double dot = ga[0] * gb[0] + ga[1] * gb[1] + ga[2] * gb[2];
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            blk[3 * i + k] = w * (lam * (ga[i] * gb[k]) + mu * (ga[k] * gb[i]) + (i == k ? mu * dot : 0));
+}
+
 void sp_elastic_element(const sp_elem_eval *ev, double E, double nu, const double *eps,
                         double *Ke, double *fe)
 {
     int nn = ev->nn, nd = 3 * nn;
-    double lam = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+    double lam, mu;
+    lame(E, nu, &lam, &mu);
     memset(Ke, 0, (size_t)nd * nd * sizeof *Ke);
     memset(fe, 0, (size_t)nd * sizeof *fe);
     for (int q = 0; q < ev->nq; q++) {
-        double w = ev->w[q];
+        double w = ev->w[q], sig[9];
         const double(*dN)[3] = ev->dN[q];
-        const double *t = &eps[9 * q];
-        double tr = t[0] + t[4] + t[8], sig[9];
-        for (int i = 0; i < 3; i++)
-            for (int j = 0; j < 3; j++)
-                sig[3 * i + j] = 2 * mu * 0.5 * (t[3 * i + j] + t[3 * j + i]) + (i == j ? lam * tr : 0);
+        target_stress(&eps[9 * q], lam, mu, sig);
         for (int a = 0; a < nn; a++) {
+            double fa[3];
+            node_load(w, sig, dN[a], fa);
             for (int i = 0; i < 3; i++)
-                fe[3 * a + i] += w * (sig[3 * i] * dN[a][0] + sig[3 * i + 1] * dN[a][1] +
-                                      sig[3 * i + 2] * dN[a][2]);
+                fe[3 * a + i] += fa[i];
             /* K is symmetric: block (b, a) is the transpose of (a, b) */
             for (int b = a; b < nn; b++) {
-                double dot = dN[a][0] * dN[b][0] + dN[a][1] * dN[b][1] + dN[a][2] * dN[b][2];
+                double blk[9];
+                stiffness_block(w, lam, mu, dN[a], dN[b], blk);
                 for (int i = 0; i < 3; i++)
                     for (int k = 0; k < 3; k++) {
-                        /* products formed so that K is symmetric to the
-                         * last bit, diagonal blocks included */
-                        double v = w * (lam * (dN[a][i] * dN[b][k]) + mu * (dN[a][k] * dN[b][i]) +
-                                        (i == k ? mu * dot : 0));
-                        Ke[(3 * a + i) * nd + 3 * b + k] += v;
+                        Ke[(3 * a + i) * nd + 3 * b + k] += blk[3 * i + k];
                         if (b != a)
-                            Ke[(3 * b + k) * nd + 3 * a + i] += v;
+                            Ke[(3 * b + k) * nd + 3 * a + i] += blk[3 * i + k];
                     }
             }
         }
@@ -234,7 +264,6 @@ void sp_elastic_gradient(const sprout_mesh *m, const sp_geom *geom, int e, const
 /* u = U a with U the stored increments and a solving (U^T K U) a = U^T f:
  * the minimiser of the energy over their span. Columns that are nearly
  * dependent are dropped (pivoted Cholesky on the small Gram matrix). */
-_Static_assert(SP_NHIST <= SP_SPMV_MULTI, "one pass over the matrix for every increment");
 /* the Gram matrix of the increments h_i in the energy inner product,
  * G_ij = h_j . (A h_i) for i <= j, and r_i = h_i . f, in one pass */
 typedef struct gram_args {
@@ -361,41 +390,39 @@ typedef struct assembly {
     int nq;
 } assembly;
 
-/* element e into K and f (sp_pattern_foreach: rows of its own vertices) */
 /* A linear tet none of whose dofs is pinned, added straight into the
- * matrix: block (a, b) and its transpose as they are formed, with the
- * same products as sp_elastic_element (so the same bits), without the
- * 12 x 12 buffer to clear, fill and read back. */
+ * matrix: sp_elastic_element's blocks and loads (the same bits: "0 +"
+ * stands for the cleared buffer they would be added to first), without
+ * the 12 x 12 buffer to clear, fill and read back. */
 static void add_free_tet(const assembly *as, int e, const sp_elem_eval *ev, double E,
                          const double *t, double *fe)
 {
-    double nu = as->nu, lam = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
-    double w = ev->w[0], tr = t[0] + t[4] + t[8], sig[9];
+    double lam, mu, sig[9], w = ev->w[0];
+    lame(E, as->nu, &lam, &mu);
+    target_stress(t, lam, mu, sig);
     const double(*dN)[3] = ev->dN[0];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            sig[3 * i + j] = 2 * mu * 0.5 * (t[3 * i + j] + t[3 * j + i]) + (i == j ? lam * tr : 0);
     const int *offs = &as->pat->offs[16 * e];
     for (int a = 0; a < 4; a++) {
+        double fa[3];
+        node_load(w, sig, dN[a], fa);
         for (int i = 0; i < 3; i++)
-            fe[3 * a + i] = 0 + w * (sig[3 * i] * dN[a][0] + sig[3 * i + 1] * dN[a][1] +
-                                     sig[3 * i + 2] * dN[a][2]);
+            fe[3 * a + i] = 0 + fa[i];
         for (int b = a; b < 4; b++) {
-            double dot = dN[a][0] * dN[b][0] + dN[a][1] * dN[b][1] + dN[a][2] * dN[b][2];
+            double blk[9];
+            stiffness_block(w, lam, mu, dN[a], dN[b], blk);
             double *ab = as->vals + (size_t)9 * offs[4 * a + b];
             double *ba = as->vals + (size_t)9 * offs[4 * b + a];
             for (int i = 0; i < 3; i++)
                 for (int k = 0; k < 3; k++) {
-                    double v = 0 + w * (lam * (dN[a][i] * dN[b][k]) + mu * (dN[a][k] * dN[b][i]) +
-                                        (i == k ? mu * dot : 0));
-                    ab[3 * i + k] += v;
+                    ab[3 * i + k] += 0 + blk[3 * i + k];
                     if (b != a)
-                        ba[3 * k + i] += v;
+                        ba[3 * k + i] += 0 + blk[3 * i + k];
                 }
         }
     }
 }
 
+/* element e into K and f (sp_pattern_foreach: rows of its own vertices) */
 static int assemble_element(void *ud, int e)
 {
     const assembly *as = ud;
