@@ -110,14 +110,19 @@ typedef struct b64 {
 
 static const char B64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
-static void b64_emit(b64 *b, const unsigned char *p, int n)
+/* the 4 characters of a group of n (1..3) bytes, '='-padded */
+static inline void b64_group(const unsigned char *p, int n, char *o)
 {
     unsigned v = (unsigned)p[0] << 16 | (unsigned)(n > 1 ? p[1] : 0) << 8 | (unsigned)(n > 2 ? p[2] : 0);
-    char *o = b->out + b->nout;
     o[0] = B64[v >> 18 & 63];
     o[1] = B64[v >> 12 & 63];
     o[2] = n > 1 ? B64[v >> 6 & 63] : '=';
     o[3] = n > 2 ? B64[v & 63] : '=';
+}
+
+static void b64_emit(b64 *b, const unsigned char *p, int n)
+{
+    b64_group(p, n, b->out + b->nout);
     b->nout += 4;
     if (b->nout == sizeof b->out) {
         fwrite(b->out, 1, b->nout, b->f);
@@ -157,17 +162,8 @@ static size_t b64_all(const unsigned char *in, size_t n, char *out)
 {
     size_t ng = (n + 2) / 3;
     SP_PRAGMA(omp parallel for schedule(static) if (ng >= 16 * SP_PAR_MIN))
-    for (size_t g = 0; g < ng; g++) {
-        size_t i = 3 * g;
-        int k = n - i < 3 ? (int)(n - i) : 3;
-        unsigned v = (unsigned)in[i] << 16 | (unsigned)(k > 1 ? in[i + 1] : 0) << 8 |
-                     (unsigned)(k > 2 ? in[i + 2] : 0);
-        char *o = out + 4 * g;
-        o[0] = B64[v >> 18 & 63];
-        o[1] = B64[v >> 12 & 63];
-        o[2] = k > 1 ? B64[v >> 6 & 63] : '=';
-        o[3] = k > 2 ? B64[v & 63] : '=';
-    }
+    for (size_t g = 0; g < ng; g++)
+        b64_group(in + 3 * g, n - 3 * g < 3 ? (int)(n - 3 * g) : 3, out + 4 * g);
     return 4 * ng;
 }
 
