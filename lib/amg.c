@@ -22,11 +22,6 @@
 
 void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
 
-#if defined(__GNUC__)
-#define SP_INLINE static inline __attribute__((always_inline))
-#else
-#define SP_INLINE static inline
-#endif
 
 typedef struct bsr {
     int nr, nc, br, bc;

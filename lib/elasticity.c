@@ -23,14 +23,14 @@
 #include "parallel.h"
 
 /* Lame's constants of (E, nu) */
-static inline void lame(double E, double nu, double *lam, double *mu)
+SP_INLINE void lame(double E, double nu, double *lam, double *mu)
 {
     *lam = E * nu / ((1 + nu) * (1 - 2 * nu));
     *mu = E / (2 * (1 + nu));
 }
 
 /* the stress of the symmetric part of the target strain t */
-static inline void target_stress(const double t[9], double lam, double mu, double sig[9])
+SP_INLINE void target_stress(const double t[9], double lam, double mu, double sig[9])
 {
     double tr = t[0] + t[4] + t[8];
     for (int i = 0; i < 3; i++)
@@ -38,23 +38,21 @@ static inline void target_stress(const double t[9], double lam, double mu, doubl
             sig[3 * i + j] = 2 * mu * 0.5 * (t[3 * i + j] + t[3 * j + i]) + (i == j ? lam * tr : 0);
 }
 
-/* node a's load w sig g_a */
-static inline void node_load(double w, const double sig[9], const double *ga, double f[3])
+/* f += node a's load w sig g_a */
+SP_INLINE void add_node_load(double w, const double sig[9], const double *ga, double f[3])
 {
     for (int i = 0; i < 3; i++)
-        f[i] = w * (sig[3 * i] * ga[0] + sig[3 * i + 1] * ga[1] + sig[3 * i + 2] * ga[2]);
+        f[i] += w * (sig[3 * i] * ga[0] + sig[3 * i + 1] * ga[1] + sig[3 * i + 2] * ga[2]);
 }
 
-/* block (a, b) of the stiffness, w (lam g_a g_b^T + mu g_b g_a^T + mu
- * (g_a . g_b) I), its products formed so that block (b, a) computed the
- * same way is its transpose to the last bit, diagonal blocks included */
-static inline void stiffness_block(double w, double lam, double mu, const double *ga,
-                                   const double *gb, double blk[9])
+/* entry (i, k) of block (a, b) of the stiffness, w (lam g_a g_b^T + mu
+ * g_b g_a^T + mu (g_a . g_b) I), dot = g_a . g_b; its products are formed
+ * so that block (b, a) computed the same way is its transpose to the last
+ * bit, diagonal blocks included */
+SP_INLINE double stiffness_entry(double w, double lam, double mu, const double *ga,
+                                 const double *gb, double dot, int i, int k)
 {
-    double dot = ga[0] * gb[0] + ga[1] * gb[1] + ga[2] * gb[2];
-    for (int i = 0; i < 3; i++)
-        for (int k = 0; k < 3; k++)
-            blk[3 * i + k] = w * (lam * (ga[i] * gb[k]) + mu * (ga[k] * gb[i]) + (i == k ? mu * dot : 0));
+    return w * (lam * (ga[i] * gb[k]) + mu * (ga[k] * gb[i]) + (i == k ? mu * dot : 0));
 }
 
 void sp_elastic_element(const sp_elem_eval *ev, double E, double nu, const double *eps,
@@ -70,19 +68,16 @@ void sp_elastic_element(const sp_elem_eval *ev, double E, double nu, const doubl
         const double(*dN)[3] = ev->dN[q];
         target_stress(&eps[9 * q], lam, mu, sig);
         for (int a = 0; a < nn; a++) {
-            double fa[3];
-            node_load(w, sig, dN[a], fa);
-            for (int i = 0; i < 3; i++)
-                fe[3 * a + i] += fa[i];
+            add_node_load(w, sig, dN[a], fe + 3 * a);
             /* K is symmetric: block (b, a) is the transpose of (a, b) */
             for (int b = a; b < nn; b++) {
-                double blk[9];
-                stiffness_block(w, lam, mu, dN[a], dN[b], blk);
+                double dot = dN[a][0] * dN[b][0] + dN[a][1] * dN[b][1] + dN[a][2] * dN[b][2];
                 for (int i = 0; i < 3; i++)
                     for (int k = 0; k < 3; k++) {
-                        Ke[(3 * a + i) * nd + 3 * b + k] += blk[3 * i + k];
+                        double v = stiffness_entry(w, lam, mu, dN[a], dN[b], dot, i, k);
+                        Ke[(3 * a + i) * nd + 3 * b + k] += v;
                         if (b != a)
-                            Ke[(3 * b + k) * nd + 3 * a + i] += blk[3 * i + k];
+                            Ke[(3 * b + k) * nd + 3 * a + i] += v;
                     }
             }
         }
@@ -403,20 +398,18 @@ static void add_free_tet(const assembly *as, int e, const sp_elem_eval *ev, doub
     const double(*dN)[3] = ev->dN[0];
     const int *offs = &as->pat->offs[16 * e];
     for (int a = 0; a < 4; a++) {
-        double fa[3];
-        node_load(w, sig, dN[a], fa);
-        for (int i = 0; i < 3; i++)
-            fe[3 * a + i] = 0 + fa[i];
+        fe[3 * a] = fe[3 * a + 1] = fe[3 * a + 2] = 0;
+        add_node_load(w, sig, dN[a], fe + 3 * a);
         for (int b = a; b < 4; b++) {
-            double blk[9];
-            stiffness_block(w, lam, mu, dN[a], dN[b], blk);
+            double dot = dN[a][0] * dN[b][0] + dN[a][1] * dN[b][1] + dN[a][2] * dN[b][2];
             double *ab = as->vals + (size_t)9 * offs[4 * a + b];
             double *ba = as->vals + (size_t)9 * offs[4 * b + a];
             for (int i = 0; i < 3; i++)
                 for (int k = 0; k < 3; k++) {
-                    ab[3 * i + k] += 0 + blk[3 * i + k];
+                    double v = 0 + stiffness_entry(w, lam, mu, dN[a], dN[b], dot, i, k);
+                    ab[3 * i + k] += v;
                     if (b != a)
-                        ba[3 * k + i] += 0 + blk[3 * i + k];
+                        ba[3 * k + i] += v;
                 }
         }
     }

@@ -10,6 +10,14 @@
 
 #include "sprout.h"
 
+/* a small kernel inlined into its caller, so that block sizes passed as
+ * constants stay compile-time (the loops unroll) */
+#if defined(__GNUC__)
+#define SP_INLINE static inline __attribute__((always_inline))
+#else
+#define SP_INLINE static inline
+#endif
+
 #define SP_MAX_FIELD_NAME 64
 #define SP_NOPTIONS_MAX 64
 

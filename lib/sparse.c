@@ -267,11 +267,6 @@ double *sp_pattern_diag(const sp_pattern *p, double *values, int d)
  * outside, in the sp_bsr_spmv functions, so that OpenMP's outlining keeps
  * them constant). One body for double and single-precision values; the
  * sums are in double either way. */
-#if defined(__GNUC__)
-#define SP_ALWAYS_INLINE static inline __attribute__((always_inline))
-#else
-#define SP_ALWAYS_INLINE static inline
-#endif
 #define SP_SPMV_ROWS_BODY                                                                   \
     for (int I = lo; I < hi; I++) {                                                         \
         double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};                                             \
@@ -284,12 +279,12 @@ double *sp_pattern_diag(const sp_pattern *p, double *values, int d)
         for (int i = 0; i < br; i++)                                                        \
             y[(size_t)I * br + i] = add ? y[(size_t)I * br + i] + s[i] : s[i];              \
     }
-SP_ALWAYS_INLINE void spmv_rows(const int *rp, const int *ci, const double *v, const double *x,
+SP_INLINE void spmv_rows(const int *rp, const int *ci, const double *v, const double *x,
                                 double *y, int lo, int hi, int br, int bc, int add)
 {
     SP_SPMV_ROWS_BODY
 }
-SP_ALWAYS_INLINE void spmv_rows_f(const int *rp, const int *ci, const float *v, const double *x,
+SP_INLINE void spmv_rows_f(const int *rp, const int *ci, const float *v, const double *x,
                                   double *y, int lo, int hi, int br, int bc, int add)
 {
     SP_SPMV_ROWS_BODY
@@ -330,7 +325,7 @@ void sp_bsr_spmv_f(int nr, const int *rp, const int *ci, const float *v, int br,
 }
 
 /* y_j = A x_j for k vectors at once, rows [lo, hi), block size bs */
-SP_ALWAYS_INLINE void spmv_multi_rows(const sp_pattern *p, const double *v, int k,
+SP_INLINE void spmv_multi_rows(const sp_pattern *p, const double *v, int k,
                                       const double *const *x, double *const *y, int lo, int hi,
                                       int bs)
 {
