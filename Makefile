@@ -6,7 +6,6 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 # compiled for this machine's CPU (CMake option SPROUT_NATIVE): these builds
 # run where they are built; NATIVE=OFF gives a portable one
 NATIVE ?= ON
-export OPENBLAS_NUM_THREADS ?= 1
 
 .PHONY: all deps build demo test test-sanitize bench clean
 

@@ -11,7 +11,6 @@ cd "$(dirname "$0")/.."
 [ $# -ge 4 ] || { sed -n 2,8p "$0"; exit 2; }
 N=$1 R=$2 S=$3
 shift 3
-export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 for _ in $(seq "$N"); do

@@ -3,5 +3,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${1:-build}
-export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 "$B/sprout" script bench/step_bench.lua 11 10 22

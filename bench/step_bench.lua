@@ -7,15 +7,17 @@
 -- hierarchy), with peak memory; then, on a ~100k-vertex sphere, the AMG
 -- path's step and the interaction loop alone.
 -- usage: build/sprout script bench/step_bench.lua [RESOLUTION [STEPS [BIGRES]]]
---    or: build/sprout script bench/step_bench.lua phases [RESOLUTION [STEPS]]
+--    or: build/sprout script bench/step_bench.lua phases [RESOLUTION [STEPS [THREADS]]]
 -- The second form (for bench/compare_builds.sh) runs the stale-AMG path
 -- alone, without output, and prints one line of "phase seconds" pairs:
--- the medians over steps 2..STEPS.
+-- the medians over steps 2..STEPS, and the threads the last step used
+-- (THREADS sets option threads: 0, the default, adapts to the load).
 local phases = arg and arg[1] == "phases"
 local a0 = phases and 1 or 0
 local res = tonumber(arg and arg[a0 + 1]) or 11
 local steps = tonumber(arg and arg[a0 + 2]) or (phases and 12 or 10)
 local bigres = tonumber(arg and arg[3]) or 22
+local threads = phases and tonumber(arg[4]) or 0
 
 local function rule(m)
   local X, Y, Z = m:initial_coords()
@@ -38,17 +40,19 @@ end
 local cols = { "t_interaction", "t_diffusion", "t_assembly", "t_factor", "t_solve", "t_output", "t_total" }
 local PATHS = { direct = { "direct", "cholesky" }, stale = { "stale", "cholesky" }, amg = { "stale", "amg" } }
 local function run_path(path, res, steps, no_output)
-  sprout.options { dt = 0.1, poisson = 0, solver = PATHS[path][1], preconditioner = PATHS[path][2] }
+  sprout.options { dt = 0.1, poisson = 0, solver = PATHS[path][1], preconditioner = PATHS[path][2],
+    threads = threads }
   local m = sprout.sphere { radius = 1, resolution = res }
   m:add_field("GF")
   m:diffusion("GF", 0.1); m:decay("GF", 0.5)
   m:plus_org("GF", m:cap({ 0, 0, 1 }, 0.2))
-  local rows, first, its = {}, nil, {}
+  local rows, first, its, last = {}, nil, {}, nil
   for _, c in ipairs(cols) do rows[c] = {} end
   local out = os.tmpname()
   for s = 1, steps do
     m:step(rule)
     local st = m:stats()
+    last = st
     st.t_output = 0
     if not no_output then
       local t0 = sprout.clock()
@@ -62,7 +66,7 @@ local function run_path(path, res, steps, no_output)
     end
   end
   os.remove(out)
-  return { rows = rows, first = first, its = its, nv = m:nvertices(), ne = m:nelements() }
+  return { rows = rows, first = first, its = its, nv = m:nvertices(), ne = m:nelements(), last = last }
 end
 if phases then
   local r = run_path("amg", res, steps, true)
@@ -70,6 +74,7 @@ if phases then
   for _, c in ipairs { "t_interaction", "t_diffusion", "t_assembly", "t_solve", "t_total" } do
     out[#out + 1] = string.format("%s %.4f", c:sub(3), median(r.rows[c]))
   end
+  out[#out + 1] = string.format("threads %d", r.last.threads)
   print(table.concat(out, "  "))
   return
 end

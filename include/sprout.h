@@ -51,9 +51,23 @@ typedef struct sprout_mesh sprout_mesh;
 int sprout_ctx_create(sprout_ctx **out);
 void sprout_ctx_destroy(sprout_ctx **ctx);
 
-/* Threads the engine's parallel loops use: OpenMP's (OMP_NUM_THREADS, by
- * default one per core), 1 in a build without OpenMP. Results do not
- * depend on it: every sum is taken in the same order for any count. */
+/* The most threads the engine's parallel loops use: OpenMP's count
+ * (OMP_NUM_THREADS, by default one per core), 1 in a build without OpenMP.
+ * Results do not depend on the count: every sum is taken in the same order
+ * for any number of threads.
+ *
+ * Within that count, option `threads` (default 0) adapts each step to the
+ * machine's load: a context times its solver's iterations and, while other
+ * processes compete for the cores, steps on one thread (sprout_step_stats
+ * .threads says which). Every parallel region names its team size, so the
+ * library never changes the host's OpenMP settings.
+ *
+ * Global state: while CHOLMOD factors or solves, and while the AMG
+ * factors its coarsest level, the process's OpenBLAS (if CHOLMOD's BLAS is
+ * OpenBLAS) is set to one thread, since its results change in the last
+ * bits with its thread count; the host's setting is restored when the last
+ * such call in the process returns. A host's own OpenBLAS calls made
+ * meanwhile from other threads run on one thread. */
 int sprout_threads(void);
 
 /* The message of the last failed call on this context ("" if none). */
@@ -235,6 +249,7 @@ typedef struct sprout_step_stats {
     int symbolic;        /* 1 if the symbolic analysis was redone */
     int vertices, elements;  /* after the step (and any refinement) */
     int elements_before, edges_split, edges_collapsed; /* refinement, if on */
+    int threads;         /* threads the step's parallel loops used (option threads) */
 } sprout_step_stats;
 
 /* One growth step t -> t + dt (dt from option `dt`). On failure the mesh is

@@ -286,7 +286,7 @@ SP_INLINE void part_k(const amg_level *L, int kind, const double *b, double *x, 
 
 static void parts(const amg_level *L, int kind, const double *b, double *x, double *r)
 {
-    SP_PRAGMA(omp parallel for schedule(static) if (L->nparts > 1))
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (L->nparts > 1))
     for (int p = 0; p < L->nparts; p++) {
         switch (L->bs) {
         case 1: part_k(L, kind, b, x, r, p, 1); break;
@@ -385,7 +385,7 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, 
         return -1;
     memset(C, 0, sizeof *C);
     /* pass 1: each row's block count */
-    SP_PRAGMA(omp parallel if (nr * m >= SP_PAR_MIN) reduction(| : fail))
+    SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr * m >= SP_PAR_MIN) reduction(| : fail))
     {
         int *mark = new_marks(nc);
         if (!mark)
@@ -428,7 +428,7 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, 
         return -1;
     }
     /* pass 2: the blocks, in the order a row first meets them */
-    SP_PRAGMA(omp parallel if (nr * m >= SP_PAR_MIN) reduction(| : fail))
+    SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr * m >= SP_PAR_MIN) reduction(| : fail))
     {
         int *mark = new_marks(nc);
         if (!mark)
@@ -1086,8 +1086,12 @@ static int coarse_factor(sp_amg *g)
     for (int i = 0; i < n; i++)
         if (g->chol[(size_t)i * n + i] == 0)
             g->chol[(size_t)i * n + i] = 1;
-    if (n > 0)
+    if (n > 0) {
+        /* a threaded LAPACK's blocking depends on its thread count */
+        sp_blas_serial_begin();
         dpotrf_("L", &n, g->chol, &n, &info);
+        sp_blas_serial_end();
+    }
     return info == 0 ? SPROUT_OK : SPROUT_ESOLVE;
 }
 

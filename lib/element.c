@@ -79,7 +79,7 @@ int sp_geom_update(const sprout_mesh *m, sp_geom *g, int *oom)
     }
     int bad = m->ne;
     double *G = g->g;
-    SP_PRAGMA(omp parallel for schedule(static) reduction(min : bad) if (m->ne >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (m->ne >= SP_PAR_MIN))
     for (int e = 0; e < m->ne; e++) {
         const int *c = &m->conn[4 * e];
         const double *X[4] = {&m->x[3 * c[0]], &m->x[3 * c[1]], &m->x[3 * c[2]], &m->x[3 * c[3]]};

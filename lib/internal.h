@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <stddef.h>
 
+#include "parallel.h"
 #include "sprout.h"
 
 /* a small kernel inlined into its caller, so that block sizes passed as
@@ -102,6 +103,7 @@ struct sprout_ctx {
     volatile sig_atomic_t interrupted;
     sp_options opt;
     struct sp_solver *solver;   /* elastic solver cache */
+    sp_teamctl team;            /* the team size of its steps (parallel.h) */
     sprout_step_stats stats;
 };
 
@@ -125,7 +127,7 @@ enum {
     SP_OPT_MAX_STEP_GROWTH, SP_OPT_REFINE, SP_OPT_REFINE_LENGTH, SP_OPT_REFINE_MAX_ELEMENTS,
     SP_OPT_ELIDE, SP_OPT_ELIDE_RATIO, SP_OPT_SOLVER, SP_OPT_REFACTOR_ITERATIONS,
     SP_OPT_RETRY_HALVINGS, SP_OPT_OUTPUT_FORMAT, SP_OPT_PRECONDITIONER, SP_OPT_AMG_VERTICES,
-    SP_OPT_AMG_REFRESH_ITERATIONS, SP_OPT_TOLERANCE, SP_OPT_COUNT
+    SP_OPT_AMG_REFRESH_ITERATIONS, SP_OPT_TOLERANCE, SP_OPT_THREADS, SP_OPT_COUNT
 };
 enum { SP_GROWTH_EXPONENTIAL = 0, SP_GROWTH_LINEAR = 1 };
 enum { SP_SOLVER_STALE = 0, SP_SOLVER_DIRECT = 1 };

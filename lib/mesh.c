@@ -41,7 +41,9 @@ double sp_tet_quality(const double *a, const double *b, const double *c, const d
     double s = dist2(a, b) + dist2(a, c) + dist2(a, d) + dist2(b, c) + dist2(b, d) + dist2(c, d);
     if (s <= 0)
         return 0;
-    double q = 12.0 * cbrt(3.0 * fabs(V) * 3.0 * fabs(V)) / s;
+    /* (3V)^(2/3) as a square of a cube root: finite wherever V is */
+    double r = cbrt(3.0 * fabs(V));
+    double q = 12.0 * (r * r) / s;
     return V > 0 ? q : -q;
 }
 

@@ -13,24 +13,30 @@ typedef struct opt_def {
     const char *name;
     const char *def;      /* default, as text */
     const char *choices;  /* "a|b" for enum options, NULL for numbers */
-    double lo, hi;        /* valid range for numbers (inclusive) */
-    int hi_open;          /* 1: value must be < hi */
+    double lo, hi;        /* valid range for numbers (inclusive unless LO_/HI_OPEN) */
+    int flags;            /* LO_OPEN, HI_OPEN, INT */
     const char *help;
 } opt_def;
 
+/* flags: the bound itself is refused; the value must be a whole number.
+ * Every number must also be finite: a value that can only fail later (an
+ * infinite dt, a zero step, a tolerance no solve reaches) is refused when
+ * it is set, with its valid range. */
+enum { HI_OPEN = 1, LO_OPEN = 2, INT = 4 };
+
 /* Indexed by SP_OPT_*; the order must match internal.h. */
 static const opt_def OPTS[SP_OPT_COUNT] = {
-    [SP_OPT_DT] = {"dt", "0.05", NULL, 0, INFINITY, 0,
+    [SP_OPT_DT] = {"dt", "0.05", NULL, 0, INFINITY, LO_OPEN,
                    "time step (the paper keeps growth per step <= 10%)"},
     [SP_OPT_STOP] = {"stop", "1", NULL, 0, INFINITY, 0,
                      "stop time of a run (used when `steps` is 0)"},
-    [SP_OPT_STEPS] = {"steps", "0", NULL, 0, 1e9, 0,
+    [SP_OPT_STEPS] = {"steps", "0", NULL, 0, 2147483647, INT,
                       "number of steps of a run; 0 = run until `stop`"},
-    [SP_OPT_OUTPUT_EVERY] = {"output_every", "1", NULL, 1, 1e9, 0,
+    [SP_OPT_OUTPUT_EVERY] = {"output_every", "1", NULL, 1, 2147483647, INT,
                              "write an output stage every this many steps"},
-    [SP_OPT_POISSON] = {"poisson", "0.3", NULL, -1, 0.5, 1,
-                        "Poisson's ratio nu, -1 <= nu < 0.5"},
-    [SP_OPT_YOUNG] = {"young", "1", NULL, 1e-300, INFINITY, 0,
+    [SP_OPT_POISSON] = {"poisson", "0.3", NULL, -1, 0.5, LO_OPEN | HI_OPEN,
+                        "Poisson's ratio nu, -1 < nu < 0.5"},
+    [SP_OPT_YOUNG] = {"young", "1", NULL, 1e-100, 1e100, 0,
                       "Young's modulus E (default for every element)"},
     [SP_OPT_GROWTH_MODE] = {"growth_mode", "exponential", "exponential|linear", 0, 0, 0,
                             "target strain from G dt: exp(G dt) - I, or G dt (GFtbox)"},
@@ -38,16 +44,16 @@ static const opt_def OPTS[SP_OPT_COUNT] = {
                           "fraction S of residual strain retained per unit time (0: discard)"},
     [SP_OPT_MIN_GRADIENT] = {"min_gradient", "1e-9", NULL, 0, INFINITY, 0,
                              "polariser gradients below this x range/element size count as absent"},
-    [SP_OPT_MAX_STEP_GROWTH] = {"max_step_growth", "0.5", NULL, 0, INFINITY, 0,
+    [SP_OPT_MAX_STEP_GROWTH] = {"max_step_growth", "0.5", NULL, 0, INFINITY, LO_OPEN,
                                 "refuse a step whose specified strain exceeds this in any direction"},
-    [SP_OPT_REFINE] = {"refine", "0", NULL, 0, 1, 0,
+    [SP_OPT_REFINE] = {"refine", "0", NULL, 0, 1, INT,
                        "1: split long edges after every step (tetrahedra only)"},
     [SP_OPT_REFINE_LENGTH] = {"refine_length", "0", NULL, 0, INFINITY, 0,
                               "split edges longer than this (current units); 0 = 2 x the "
                               "initial mesh's longest edge"},
-    [SP_OPT_REFINE_MAX_ELEMENTS] = {"refine_max_elements", "2000000", NULL, 1, 2e9, 0,
+    [SP_OPT_REFINE_MAX_ELEMENTS] = {"refine_max_elements", "2000000", NULL, 1, 2147483647, INT,
                                     "refinement stops splitting at this many elements"},
-    [SP_OPT_ELIDE] = {"elide", "0", NULL, 0, 1, 0,
+    [SP_OPT_ELIDE] = {"elide", "0", NULL, 0, 1, INT,
                       "1: collapse short edges of thin elements after every step"},
     [SP_OPT_ELIDE_RATIO] = {"elide_ratio", "10", NULL, 1, INFINITY, 0,
                             "an element is thin when its largest face is this many times its "
@@ -55,10 +61,10 @@ static const opt_def OPTS[SP_OPT_COUNT] = {
     [SP_OPT_SOLVER] = {"solver", "stale", "stale|direct", 0, 0, 0,
                        "stale: CG preconditioned by the last Cholesky factor, refactored when "
                        "slow; direct: factorize every step"},
-    [SP_OPT_REFACTOR_ITERATIONS] = {"refactor_iterations", "12", NULL, 1, 1000, 0,
+    [SP_OPT_REFACTOR_ITERATIONS] = {"refactor_iterations", "12", NULL, 1, 1000, INT,
                                     "with solver=stale, refactor after a solve needing more CG "
                                     "iterations than this"},
-    [SP_OPT_RETRY_HALVINGS] = {"retry_halvings", "0", NULL, 0, 20, 0,
+    [SP_OPT_RETRY_HALVINGS] = {"retry_halvings", "0", NULL, 0, 20, INT,
                                "a step refused as too large, inverting or not solving is "
                                "retried as two half steps, up to this many halvings (0: refuse)"},
     [SP_OPT_OUTPUT_FORMAT] = {"output_format", "binary", "binary|ascii", 0, 0, 0,
@@ -66,15 +72,19 @@ static const opt_def OPTS[SP_OPT_COUNT] = {
     [SP_OPT_PRECONDITIONER] = {"preconditioner", "auto", "auto|cholesky|amg", 0, 0, 0,
                                "CG preconditioner: a Cholesky factor (CHOLMOD), smoothed-"
                                "aggregation AMG, or auto: AMG from amg_vertices vertices on"},
-    [SP_OPT_AMG_VERTICES] = {"amg_vertices", "2000", NULL, 0, 2e9, 0,
+    [SP_OPT_AMG_VERTICES] = {"amg_vertices", "2000", NULL, 0, 2147483647, INT,
                              "with preconditioner=auto, meshes with at least this many vertices "
                              "use AMG"},
-    [SP_OPT_AMG_REFRESH_ITERATIONS] = {"amg_refresh_iterations", "40", NULL, 1, 10000, 0,
+    [SP_OPT_AMG_REFRESH_ITERATIONS] = {"amg_refresh_iterations", "40", NULL, 1, 10000, INT,
                                        "with solver=stale and AMG, rebuild the hierarchy after a "
                                        "solve needing more CG iterations than this"},
-    [SP_OPT_TOLERANCE] = {"tolerance", "1e-8", NULL, 1e-16, 1e-2, 0,
+    [SP_OPT_TOLERANCE] = {"tolerance", "1e-8", NULL, 1e-13, 1e-2, 0,
                           "relative residual |b - A x| / |b| the elastic and diffusion solves "
-                          "reach (FORMULATION 2.6: 1e-8)"},
+                          "reach (below 1e-13 round-off stalls them)"},
+    [SP_OPT_THREADS] = {"threads", "0", NULL, 0, 4096, INT,
+                        "threads of the parallel loops: 0 adapts to the load (OpenMP's count "
+                        "on an idle machine, one while other processes compete for the cores); "
+                        "n > 0: min(n, OpenMP's count)"},
 };
 
 int sp_use_amg(const sprout_ctx *ctx, const sprout_mesh *m)
@@ -109,12 +119,16 @@ static int parse_choice(const opt_def *d, const char *value)
 static int set_checked(sprout_ctx *ctx, int i, double v)
 {
     const opt_def *d = &OPTS[i];
-    if (isnan(v) || v < d->lo || v > d->hi || (d->hi_open && v >= d->hi)) {
-        if (i == SP_OPT_POISSON)
-            return sp_error(ctx, SPROUT_EINVAL,
-                            "option poisson = %g refused: Poisson's ratio must be in [-1, 0.5)", v);
-        return sp_error(ctx, SPROUT_EINVAL, "option %s = %g out of range [%g, %g%s", d->name, v,
-                        d->lo, d->hi, d->hi_open ? ")" : "]");
+    if (!isfinite(v) || v < d->lo || v > d->hi || ((d->flags & HI_OPEN) && v >= d->hi) ||
+        ((d->flags & LO_OPEN) && v <= d->lo) || ((d->flags & INT) && v != floor(v))) {
+        char lo[32], hi[32];
+        snprintf(lo, sizeof lo, "%.10g", d->lo);
+        snprintf(hi, sizeof hi, "%.10g", d->hi);
+        return sp_error(ctx, SPROUT_EINVAL, "option %s = %g refused: %s must be a finite %s in %s%s, %s%s",
+                        d->name, v, i == SP_OPT_POISSON ? "Poisson's ratio" : "the value",
+                        (d->flags & INT) ? "whole number" : "number",
+                        (d->flags & LO_OPEN) ? "(" : "[", lo,
+                        isinf(d->hi) ? "inf" : hi, (d->flags & HI_OPEN) || isinf(d->hi) ? ")" : "]");
     }
     ctx->opt.v[i] = v;
     return SPROUT_OK;

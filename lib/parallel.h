@@ -23,8 +23,59 @@
 /* below this many items a loop stays on the calling thread */
 #define SP_PAR_MIN 4096
 
+/* The team size of the engine's parallel regions started from the calling
+ * thread. Every region names it (num_threads), so the library never
+ * changes OpenMP's own settings (the host's nthreads-var). sp_team_set(0)
+ * gives OpenMP's default (OMP_NUM_THREADS, else one thread per core); the
+ * step sets it per step from the context's team controller (sp_team_*). */
+int sp_team(void);
+void sp_team_set(int n);
+/* regions started from this thread since the count was last reset */
+long sp_team_regions(int reset);
+/* the most threads a region may use: OpenMP's default, 1 without OpenMP */
+int sp_team_max(void);
+
 /* "#pragma omp parallel for" over n items, serial when n is small */
-#define SP_PAR_FOR(n) SP_PRAGMA(omp parallel for schedule(static) if ((n) >= SP_PAR_MIN))
+#define SP_PAR_FOR(n)                                                                              \
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if ((n) >= SP_PAR_MIN))
+
+/* The adaptive team controller of a context (one per context, used by its
+ * steps). Threads that wait at a barrier for a sibling the kernel has
+ * descheduled (another process wants the core) cost a scheduler time slice,
+ * milliseconds, at each of the hundreds of parallel regions of a step: on a
+ * busy machine two threads are then several times slower than one, while
+ * on an idle one they are ~1.8x faster. Before a step the controller times
+ * a few empty parallel regions of the full team (microseconds when idle)
+ * and compares that latency with the time the last step spent per region:
+ * the full team when the latency is a small part of it, one thread
+ * otherwise; on one thread it looks again after 1, 2, 4 ... 32 steps.
+ * Results do not depend on the team size, so a switch never changes an
+ * answer. */
+typedef struct sp_teamctl {
+    int cur;            /* the team size in use, 0 before the first step */
+    int max;            /* sp_team_max() when cur was chosen */
+    int fixed;          /* option threads > 0: that size, no probing */
+    int wait, gap;      /* on one thread: steps to the next probe, and the backoff */
+    double last_time;   /* engine seconds of the last step (without the rule) */
+    long last_regions;  /* parallel regions it entered */
+    double latency;     /* the last probe: mean seconds of an empty full-team region */
+    int probes, switches;
+} sp_teamctl;
+
+/* At the start of a step: choose and set the team for it (threads: the
+ * option's value, 0 adaptive). Starts counting the step's regions. */
+void sp_teamctl_begin(sp_teamctl *tc, int threads);
+/* At the end of a step that took `seconds` outside the interaction rule. */
+void sp_teamctl_end(sp_teamctl *tc, double seconds);
+
+/* Threaded BLAS under CHOLMOD: OpenBLAS splits its kernels by its own
+ * thread count (OPENBLAS_NUM_THREADS, else one per core), and the factor
+ * then differs in the last bits with it. Between begin and end the
+ * process's OpenBLAS runs on one thread; end restores the host's setting
+ * when the last concurrent user leaves. A no-op with a BLAS that is not
+ * OpenBLAS. */
+void sp_blas_serial_begin(void);
+void sp_blas_serial_end(void);
 
 /* The deterministic sum: fn(ud, lo, hi, out) writes `width` partial sums
  * (width <= SP_PAR_MAX_WIDTH) of items [lo, hi) for each chunk of

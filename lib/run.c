@@ -6,7 +6,9 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,39 +26,68 @@ typedef struct run_state {
     int nstats;
 } run_state;
 
+/* A formatted string of any length (file names are never truncated), or
+ * NULL out of memory. */
+static char *format_alloc(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    char *s = n >= 0 ? malloc((size_t)n + 1) : NULL;
+    if (s) {
+        va_start(ap, fmt);
+        vsnprintf(s, (size_t)n + 1, fmt, ap);
+        va_end(ap);
+    }
+    return s;
+}
+
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
 }
 
-static int write_stage(sprout_ctx *ctx, sprout_mesh *m, const char *outdir, const char *name,
-                       run_state *rs, double t_step)
+/* Record a written stage (taking ownership of file) for the .pvd. */
+static int add_stage(sprout_ctx *ctx, run_state *rs, double t, char *file)
 {
-    char file[512], path[1024], pvd[1024];
-    snprintf(file, sizeof file, "%s-%06d.vtu", name, m->step);
-    snprintf(path, sizeof path, "%s/%s", outdir, file);
-    snprintf(pvd, sizeof pvd, "%s/%s.pvd", outdir, name);
-    int rc = sprout_write_vtu(ctx, m, path);
-    if (rc)
-        return rc;
     if (rs->nstages == rs->cap) {
         int cap = rs->cap ? 2 * rs->cap : 16;
-        double *t = realloc(rs->times, (size_t)cap * sizeof *t);
-        if (t)
-            rs->times = t;
+        double *tt = realloc(rs->times, (size_t)cap * sizeof *tt);
+        if (tt)
+            rs->times = tt;
         char **f = realloc(rs->files, (size_t)cap * sizeof *f);
         if (f)
             rs->files = f;
-        if (!t || !f)
+        if (!tt || !f) {
+            free(file);
             return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
+        }
         rs->cap = cap;
     }
-    rs->times[rs->nstages] = m->t;
-    if (!(rs->files[rs->nstages] = strdup(file)))
-        return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
-    rs->nstages++;
-    if ((rc = sprout_write_pvd(ctx, pvd, rs->nstages, rs->times, (const char *const *)rs->files)))
+    rs->times[rs->nstages] = t;
+    rs->files[rs->nstages++] = file;
+    return SPROUT_OK;
+}
+
+static int write_stage(sprout_ctx *ctx, sprout_mesh *m, const char *outdir, const char *name,
+                       run_state *rs, double t_step)
+{
+    char *file = format_alloc("%s-%06d.vtu", name, m->step);
+    char *path = format_alloc("%s/%s", outdir, file ? file : "");
+    char *pvd = format_alloc("%s/%s.pvd", outdir, name);
+    int rc = file && path && pvd ? sprout_write_vtu(ctx, m, path)
+                                 : sp_error(ctx, SPROUT_ENOMEM, "out of memory");
+    free(path);
+    if (rc == SPROUT_OK)
+        rc = add_stage(ctx, rs, m->t, file);
+    else
+        free(file);
+    if (rc == SPROUT_OK)
+        rc = sprout_write_pvd(ctx, pvd, rs->nstages, rs->times, (const char *const *)rs->files);
+    free(pvd);
+    if (rc)
         return rc;
     sprout_shape sh;
     double V = 0, qmin = 1, qmed = 1;
@@ -85,23 +116,30 @@ static int write_stage(sprout_ctx *ctx, sprout_mesh *m, const char *outdir, cons
     return SPROUT_OK;
 }
 
-/* mkdir -p */
+/* mkdir -p, for a path of any length */
 static int mkdir_p(const char *dir)
 {
-    char buf[1024];
     size_t n = strlen(dir);
-    if (n == 0 || n >= sizeof buf)
+    if (n == 0) {
+        errno = ENOENT;
         return -1;
-    memcpy(buf, dir, n + 1);
-    for (size_t i = 1; i <= n; i++)
+    }
+    char *buf = strdup(dir);
+    if (!buf)
+        return -1;
+    int rc = 0;
+    for (size_t i = 1; i <= n && rc == 0; i++)
         if (buf[i] == '/' || buf[i] == 0) {
             char c = buf[i];
             buf[i] = 0;
             if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return -1;
+                rc = -1;
             buf[i] = c;
         }
-    return 0;
+    int e = errno;
+    free(buf);
+    errno = e;
+    return rc;
 }
 
 static void stats_line(run_state *rs, const sprout_mesh *m, const sprout_step_stats *s,
@@ -127,21 +165,31 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
 {
     run_state rs = {0};
     int rc = SPROUT_OK;
-    char stats_tmp[1024];
+    char *stats_tmp = NULL;
+    int every = (int)SP_OPT(ctx, SP_OPT_OUTPUT_EVERY);
+    int nsteps = (int)SP_OPT(ctx, SP_OPT_STEPS);
+    double dt = SP_OPT(ctx, SP_OPT_DT), stop = SP_OPT(ctx, SP_OPT_STOP);
+    if (nsteps <= 0) {
+        double n = ceil((stop - m->t) / dt - 1e-9);
+        if (!(n <= (double)(INT_MAX - m->step)))
+            return sp_error(ctx, SPROUT_EINVAL,
+                            "stop = %g with dt = %g from t = %g is %.3g steps, more than the "
+                            "%d a run can count: use a larger dt or an earlier stop",
+                            stop, dt, m->t, n, INT_MAX - m->step);
+        nsteps = n > 0 ? (int)n : 0;
+    }
     if (mkdir_p(outdir) != 0)
         return sp_error(ctx, SPROUT_EIO, "%s: cannot create output directory: %s", outdir,
                         strerror(errno));
     if (stats_path) {
-        snprintf(stats_tmp, sizeof stats_tmp, "%s.tmp", stats_path);
-        if (!(rs.stats = fopen(stats_tmp, "w")))
+        if (!(stats_tmp = format_alloc("%s.tmp", stats_path)))
+            return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
+        if (!(rs.stats = fopen(stats_tmp, "w"))) {
+            free(stats_tmp);
             return sp_error(ctx, SPROUT_EIO, "%s: cannot write: %s", stats_path, strerror(errno));
+        }
         fprintf(rs.stats, "{\"steps\": [");
     }
-    int every = (int)SP_OPT(ctx, SP_OPT_OUTPUT_EVERY);
-    int nsteps = (int)SP_OPT(ctx, SP_OPT_STEPS);
-    double dt = SP_OPT(ctx, SP_OPT_DT), stop = SP_OPT(ctx, SP_OPT_STOP);
-    if (nsteps <= 0)
-        nsteps = (int)ceil((stop - m->t) / dt - 1e-9);
     ctx->stats = (sprout_step_stats){0};
     rs.prev_ne = m->ne;
     if ((rc = write_stage(ctx, m, outdir, name, &rs, 0)))
@@ -166,15 +214,15 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
     }
     /* a failed or interrupted run still leaves its last good state on disk */
     if (rc && rs.nstages && strcmp(rs.files[rs.nstages - 1], "") != 0) {
-        char last[512];
-        snprintf(last, sizeof last, "%s-%06d.vtu", name, m->step);
-        if (strcmp(rs.files[rs.nstages - 1], last) != 0) {
+        char *last = format_alloc("%s-%06d.vtu", name, m->step);
+        if (last && strcmp(rs.files[rs.nstages - 1], last) != 0) {
             char msg[sizeof ctx->errmsg];
             int code = ctx->errcode;
             memcpy(msg, ctx->errmsg, sizeof msg);
             write_stage(ctx, m, outdir, name, &rs, 0);
             sp_error(ctx, code, "%s", msg);
         }
+        free(last);
     }
 done:
     if (rs.stats) {
@@ -186,6 +234,7 @@ done:
         else
             remove(stats_tmp);
     }
+    free(stats_tmp);
     for (int i = 0; i < rs.nstages; i++)
         free(rs.files[i]);
     free(rs.files);

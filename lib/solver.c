@@ -108,7 +108,7 @@ int sp_linsys_setup(sprout_ctx *ctx, sp_linsys *ls, const sprout_mesh *m, int bs
     }
     size_t nval = sp_pattern_nvalues(&ls->pat);
     double *v = ls->vals;
-    SP_PRAGMA(omp parallel for schedule(static) if (nval >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (nval >= SP_PAR_MIN))
     for (size_t i = 0; i < nval; i++)
         v[i] = 0;
     return SPROUT_OK;
@@ -195,7 +195,9 @@ int sp_linsys_factor(sprout_ctx *ctx, sp_linsys *ls, int *analysed)
         ls->analysed = 1;
         *analysed = 1;
     }
+    sp_blas_serial_begin();
     int ok = cholmod_factorize(ls->A, ls->L, &ls->c);
+    sp_blas_serial_end();
     if (!ok || ls->c.status != CHOLMOD_OK) {
         if (ls->c.status == CHOLMOD_NOT_POSDEF)
             return sp_error(ctx, SPROUT_ESOLVE,
@@ -232,8 +234,8 @@ static int precond(sprout_ctx *ctx, sp_linsys *ls, const double *r, double *z)
 /* Conjugate gradients on the current values, preconditioned by the factor,
  * from the initial guess in x. Returns 0 with *its iterations when the
  * relative residual reached tol within maxit, 1 when it did not. */
-static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, double tol, int maxit,
-               double bn, int *its, double *relres, int *rc)
+static int pcg_loop(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, double tol,
+                    int maxit, double bn, int *its, double *relres, int *rc)
 {
     int n = ls->pat.n;
     double *r = ls->work, *z = r + n, *p = z + n, *q = p + n;
@@ -278,6 +280,18 @@ static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, doubl
         r[i] = b[i] - q[i];
     *relres = sqrt(sp_par_dot(r, r, n)) / bn;
     return *relres <= tol ? 0 : 1;
+}
+
+static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, double tol, int maxit,
+               double bn, int *its, double *relres, int *rc)
+{
+    /* CHOLMOD's triangular solves call the BLAS */
+    if (!ls->use_amg)
+        sp_blas_serial_begin();
+    int failed = pcg_loop(ctx, ls, b, x, tol, maxit, bn, its, relres, rc);
+    if (!ls->use_amg)
+        sp_blas_serial_end();
+    return failed;
 }
 
 /* (Re)build the preconditioner on the current values: a Cholesky factor

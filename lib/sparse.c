@@ -192,7 +192,7 @@ done:
 int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud)
 {
     int bad = p->ne;
-    SP_PRAGMA(omp parallel reduction(min : bad) if (p->ne >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(min : bad) if (p->ne >= SP_PAR_MIN))
     for (int c = 0; c < p->ncolours; c++) {
         /* the overflow colour is one work item: its chunks in order */
         int serial = c == SP_COLOUR_SERIAL;
@@ -295,7 +295,7 @@ SP_INLINE void spmv_rows_f(const int *rp, const int *ci, const float *v, const d
 #define SP_SPMV_ROWS 256
 #define SP_SPMV_BODY(ROWS)                                                                  \
     int nchunk = (nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;                                    \
-    SP_PRAGMA(omp parallel for schedule(static) if (nr * br >= SP_PAR_MIN))                 \
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (nr * br >= SP_PAR_MIN))                 \
     for (int c = 0; c < nchunk; c++) {                                                      \
         int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < nr ? lo + SP_SPMV_ROWS : nr;    \
         if (br == 3 && bc == 3)                                                             \
@@ -349,7 +349,7 @@ void sp_pattern_spmv_multi(const sp_pattern *p, const double *values, int k,
                            const double *const *x, double *const *y)
 {
     int nr = p->nv, nchunk = (nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;
-    SP_PRAGMA(omp parallel for schedule(static) if (p->n >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (p->n >= SP_PAR_MIN))
     for (int c = 0; c < nchunk; c++) {
         int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < nr ? lo + SP_SPMV_ROWS : nr;
         if (p->bs == 3)

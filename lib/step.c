@@ -200,7 +200,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
      * parallel; the lowest inverting element is the one reported */
     double maxr = 0;
     int retain = SP_OPT(ctx, SP_OPT_RETENTION) > 0, inv = ne;
-    SP_PRAGMA(omp parallel for schedule(static) reduction(max : maxr) reduction(min : inv) if (ne >= SP_PAR_MIN))
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(max : maxr) reduction(min : inv) if (ne >= SP_PAR_MIN))
     for (int e = 0; e < ne; e++) {
         double H[9], F[9], Q[9], R[9];
         sp_elastic_gradient(m, geom, e, s.u, H);
@@ -241,10 +241,17 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         sp_elastic_gradient(m, geom, inv, s.u, H);
         for (int k = 0; k < 9; k++)
             F[k] = H[k] + (k % 4 == 0);
-        rc = sp_error(ctx, SPROUT_EINVERT,
-                      "step %d: element %d would invert (det(I + grad u) = %.3g <= 0): "
-                      "growth per step too large, reduce dt",
-                      step, inv, sp_mat3_det(F));
+        double det = sp_mat3_det(F);
+        if (isnan(det))
+            rc = sp_error(ctx, SPROUT_ENAN,
+                          "step %d: element %d: the solve gave non-finite displacements "
+                          "(sizes beyond what double precision holds in its sums?)",
+                          step, inv);
+        else
+            rc = sp_error(ctx, SPROUT_EINVERT,
+                          "step %d: element %d would invert (det(I + grad u) = %.3g <= 0): "
+                          "growth per step too large, reduce dt",
+                          step, inv, det);
         goto fail;
     }
     /* 7. move, and check that no element inverted */
@@ -252,18 +259,27 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     for (int i = 0; i < 3 * nv; i++)
         m->x[i] += s.u[i];
     int flat = ne;
-    SP_PRAGMA(omp parallel for schedule(static) reduction(min : flat) if (ne >= SP_PAR_MIN))
-    for (int e = 0; e < ne; e++)
-        if (!(sp_element_volume(m, e) > 0))
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : flat) if (ne >= SP_PAR_MIN))
+    for (int e = 0; e < ne; e++) {
+        /* an infinite volume too: the tissue has outgrown double precision */
+        double V = sp_element_volume(m, e);
+        if (!(V > 0) || !isfinite(V))
             flat = e < flat ? e : flat;
+    }
     if (flat < ne) {
         double V = sp_element_volume(m, flat);
         for (int i = 0; i < 3 * nv; i++)
             m->x[i] -= s.u[i];
-        rc = sp_error(ctx, SPROUT_EINVERT,
-                      "step %d: element %d would have volume %.3g <= 0 after the move: "
-                      "growth per step too large, reduce dt",
-                      step, flat, V);
+        if (V > 0)
+            rc = sp_error(ctx, SPROUT_ENAN,
+                          "step %d: element %d would have a non-finite volume (%g) after the "
+                          "move: coordinates beyond what double precision holds",
+                          step, flat, V);
+        else
+            rc = sp_error(ctx, SPROUT_EINVERT,
+                          "step %d: element %d would have volume %.3g <= 0 after the move: "
+                          "growth per step too large, reduce dt",
+                          step, flat, V);
         goto fail;
     }
     for (int i = 0; i < 3 * nv; i++)
@@ -339,10 +355,14 @@ int sprout_step(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void 
     double dt = SP_OPT(ctx, SP_OPT_DT), total = 0;
     if (!(dt > 0))
         return sp_error(ctx, SPROUT_EINVAL, "dt must be positive (got %g)", dt);
+    sp_teamctl_begin(&ctx->team, (int)SP_OPT(ctx, SP_OPT_THREADS));
+    int threads = ctx->team.cur;
     int rc = step_retry(ctx, m, fn, ud, dt, m->step + 1, 0, &total);
     if (rc == SPROUT_OK) {
         m->step++;
         ctx->stats.t_total = total;
+        ctx->stats.threads = threads;
+        sp_teamctl_end(&ctx->team, total - ctx->stats.t_interaction);
     }
     return rc;
 }

@@ -11,6 +11,7 @@
  * removed and path is left as it was.
  */
 #include <errno.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -161,7 +162,7 @@ static void b64_end(b64 *b)
 static size_t b64_all(const unsigned char *in, size_t n, char *out)
 {
     size_t ng = (n + 2) / 3;
-    SP_PRAGMA(omp parallel for schedule(static) if (ng >= 16 * SP_PAR_MIN))
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (ng >= 16 * SP_PAR_MIN))
     for (size_t g = 0; g < ng; g++)
         b64_group(in + 3 * g, n - 3 * g < 3 ? (int)(n - 3 * g) : 3, out + 4 * g);
     return 4 * ng;
@@ -279,7 +280,8 @@ static int write_cells_binary(FILE *f, const sprout_mesh *m)
     return SPROUT_OK;
 }
 
-static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m, double *work)
+static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m, const double *vol,
+                          const double *qual)
 {
     const size_t nv = (size_t)m->nv, ne = (size_t)m->ne;
     const int npe = m->type;
@@ -317,14 +319,8 @@ static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m, double *wor
     put_doubles(f, binary, "vorticity", 3, ne, m->out_vort);
     put_doubles(f, binary, "polarity", 3, ne, m->out_pol);
     put_doubles(f, binary, "polarity2", 3, ne, m->out_pol2);
-    SP_PAR_FOR(ne)
-    for (size_t e = 0; e < ne; e++)
-        work[e] = sprout_mesh_element_volume(m, (int)e);
-    put_doubles(f, binary, "volume", 1, ne, work);
-    SP_PAR_FOR(ne)
-    for (size_t e = 0; e < ne; e++)
-        work[e] = sprout_mesh_element_quality(m, (int)e);
-    put_doubles(f, binary, "quality", 1, ne, work);
+    put_doubles(f, binary, "volume", 1, ne, vol);
+    put_doubles(f, binary, "quality", 1, ne, qual);
     fputs("      </CellData>\n", f);
 
     fputs("      <Points>\n", f);
@@ -390,6 +386,66 @@ static void cell_order(const sprout_mesh *m, size_t e, int order[6])
     }
 }
 
+/* The first of n*nc values that is not finite, as a tuple index, or n. */
+static size_t first_nonfinite(const double *v, size_t n, int nc)
+{
+    size_t bad = n;
+    if (!v)
+        return n;
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (n >= SP_PAR_MIN))
+    for (size_t i = 0; i < n; i++)
+        for (int k = 0; k < nc; k++)
+            if (!isfinite(v[i * (size_t)nc + (size_t)k]) && i < bad)
+                bad = i;
+    return bad;
+}
+
+/* Nothing non-finite is ever written: it would be a state no reader can
+ * use and no step can continue from (e.g. a tissue grown past what double
+ * precision holds). Names the array and the vertex or element. */
+static int check_finite(sprout_ctx *ctx, const sprout_mesh *m, const char *path,
+                        const double *vol, const double *qual)
+{
+    const size_t nv = (size_t)m->nv, ne = (size_t)m->ne;
+    struct {
+        const char *name;
+        const double *v;
+        size_t n;
+        int nc, per_vertex;
+    } arrays[] = {
+        {"position", m->x, nv, 3, 1},
+        {"displacement_rate", m->out_u, nv, 3, 1},
+        {"specified_growth", m->out_G, ne, 9, 0},
+        {"resultant_growth", m->out_growth, ne, 9, 0},
+        {"residual_strain_rate", m->out_resid_rate, ne, 9, 0},
+        {"vorticity", m->out_vort, ne, 3, 0},
+        {"polarity", m->out_pol, ne, 3, 0},
+        {"polarity2", m->out_pol2, ne, 3, 0},
+        {"volume", vol, ne, 1, 0},
+        {"quality", qual, ne, 1, 0},
+    };
+    if (!isfinite(m->t))
+        return sp_error(ctx, SPROUT_ENAN, "%s: not written: step %d: time t = %g is not finite",
+                        path, m->step, m->t);
+    for (int f = 0; f < m->nfields; f++) {
+        size_t i = first_nonfinite(m->fields[f].v, nv, 1);
+        if (i < nv)
+            return sp_error(ctx, SPROUT_ENAN,
+                            "%s: not written: step %d: morphogen %s at vertex %zu is %g",
+                            path, m->step, m->fields[f].name, i, m->fields[f].v[i]);
+    }
+    for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++) {
+        size_t i = first_nonfinite(arrays[a].v, arrays[a].n, arrays[a].nc);
+        if (i < arrays[a].n)
+            return sp_error(ctx, SPROUT_ENAN,
+                            "%s: not written: step %d: %s of %s %zu is not finite "
+                            "(coordinates or growth beyond what double precision holds?)",
+                            path, m->step, arrays[a].name,
+                            arrays[a].per_vertex ? "vertex" : "element", i);
+    }
+    return SPROUT_OK;
+}
+
 int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
 {
     if (!ctx)
@@ -397,15 +453,23 @@ int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
     if (!m || !path)
         return sp_error(ctx, SPROUT_EINVAL, "sprout_write_vtu: NULL argument");
     afile a;
-    double *work = calloc((size_t)(m->ne > 0 ? m->ne : 1), sizeof *work);
-    if (!work)
+    size_t ne = (size_t)m->ne;
+    double *vol = malloc(2 * (ne > 0 ? ne : 1) * sizeof *vol), *qual = vol + ne;
+    if (!vol)
         return sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
+    SP_PAR_FOR(ne)
+    for (size_t e = 0; e < ne; e++) {
+        vol[e] = sprout_mesh_element_volume(m, (int)e);
+        qual[e] = sprout_mesh_element_quality(m, (int)e);
+    }
+    int rc = check_finite(ctx, m, path, vol, qual);
     int binary = SP_OPT(ctx, SP_OPT_OUTPUT_FORMAT) == 0;
-    int rc = afile_open(ctx, path, &a);
-    if (rc == SPROUT_OK && (rc = write_vtu_body(a.f, binary, m, work)) == SPROUT_ENOMEM)
-        sp_error(ctx, rc, "%s: out of memory", path);
-    rc = afile_close(&a, rc);
-    free(work);
+    if (rc == SPROUT_OK && (rc = afile_open(ctx, path, &a)) == SPROUT_OK) {
+        if ((rc = write_vtu_body(a.f, binary, m, vol, qual)) == SPROUT_ENOMEM)
+            sp_error(ctx, rc, "%s: out of memory", path);
+        rc = afile_close(&a, rc);
+    }
+    free(vol);
     return rc;
 }
 

@@ -907,6 +907,8 @@ static int m_stats(lua_State *L)
     lua_setfield(L, -2, "edges_split");
     lua_pushinteger(L, s.edges_collapsed);
     lua_setfield(L, -2, "edges_collapsed");
+    lua_pushinteger(L, s.threads);
+    lua_setfield(L, -2, "threads");
     return 1;
 }
 

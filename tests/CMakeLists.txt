@@ -7,7 +7,7 @@ foreach(src ${SPROUT_C_TESTS})
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/lib ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE sprout_static)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300)
 endforeach()
 
 # Every tests/lua/*.lua is run by the sprout executable as a test script.
@@ -17,7 +17,7 @@ foreach(src ${SPROUT_LUA_TESTS})
   add_test(NAME lua_${name} COMMAND $<TARGET_FILE:sprout_cli> script ${src}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(lua_${name} PROPERTIES TIMEOUT 900
-    ENVIRONMENT "OPENBLAS_NUM_THREADS=1;SPROUT_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    ENVIRONMENT "SPROUT_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   # the full scene runs are the long tests: left out of the sanitizer pass
   # (make test-sanitize runs ctest -LE heavy), run in the normal one
   if(name MATCHES "scenes")
@@ -28,3 +28,9 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
 endif()
+
+# Results do not depend on OMP_NUM_THREADS, OPENBLAS_NUM_THREADS or option
+# threads, run from an environment that sets none of them.
+add_test(NAME thread_determinism COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/thread_determinism.sh
+         $<TARGET_FILE:sprout_cli> ${CMAKE_CURRENT_BINARY_DIR}/thread_determinism)
+set_tests_properties(thread_determinism PROPERTIES TIMEOUT 600 LABELS heavy)

@@ -172,7 +172,7 @@ for i in $(seq 1 100); do [ -f o8/long-000002.vtu ] && break; sleep 0.1; done
 kill -INT $pid
 wait $pid
 rc=$?
-if [ $rc -ne 0 ] && [ $rc -lt 128 ] && grep -q "interrupted after step" long.err && ! ls o8 | grep -q '\.tmp$' \
+if [ $rc -ne 0 ] && [ $rc -lt 128 ] && grep -qE "interrupted (after|before) step" long.err && ! ls o8 | grep -q '\.tmp$' \
    && tail -n 1 o8/long.pvd | grep -q '</VTKFile>' && [ "$(grep -c '<DataSet' o8/long.pvd)" -eq "$(ls o8/*.vtu | wc -l)" ]; then
   echo "ok   interrupt: $(head -n1 long.err); $(ls o8/*.vtu | wc -l) stages, all indexed"; pass=$((pass+1))
 else
