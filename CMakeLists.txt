@@ -33,7 +33,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
-include(cmake/FindCHOLMOD.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/FindCHOLMOD.cmake)
 # Threads: OpenMP (gcc's libgomp) when available; results do not depend on
 # the number of threads (lib/parallel.h). -DSPROUT_OPENMP=OFF builds serial.
 option(SPROUT_OPENMP "Use OpenMP threads in assembly and the solvers" ON)
@@ -41,28 +41,51 @@ if(SPROUT_OPENMP)
   find_package(OpenMP COMPONENTS C)
 endif()
 
-# ---- the engine: lib/ (one module per file), public contract in include/
-file(GLOB SPROUT_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*.c)
+include(GNUInstallDirs)
+
+# ---- the engine: lib/ (one module per file), public contract in include/.
+# Only the public API (sprout_*) is exported from the shared library
+# (cmake/sprout.map); the internals (sp_*) stay inside it.
+file(GLOB SPROUT_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.c)
 add_library(sprout_obj OBJECT ${SPROUT_LIB_SOURCES})
-target_include_directories(sprout_obj PUBLIC ${CMAKE_SOURCE_DIR}/include
-                                      PRIVATE ${CMAKE_SOURCE_DIR}/lib)
-target_include_directories(sprout_obj PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(sprout_obj PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                      PRIVATE ${PROJECT_SOURCE_DIR}/lib ${CHOLMOD_INCLUDE_DIR})
 if(OpenMP_C_FOUND)
   target_link_libraries(sprout_obj PRIVATE OpenMP::OpenMP_C)
 endif()
 add_library(sprout SHARED $<TARGET_OBJECTS:sprout_obj>)
 add_library(sprout_static STATIC $<TARGET_OBJECTS:sprout_obj>)
+set_target_properties(sprout PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                      LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/sprout.map)
+target_link_options(sprout PRIVATE "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/sprout.map")
 set_target_properties(sprout_static PROPERTIES OUTPUT_NAME sprout)
+add_library(sprout::sprout ALIAS sprout)
+add_library(sprout::sprout_static ALIAS sprout_static)
 foreach(t sprout sprout_static)
-  target_include_directories(${t} PUBLIC ${CMAKE_SOURCE_DIR}/include)
-  target_link_libraries(${t} PUBLIC ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS m)
-  if(OpenMP_C_FOUND)
-    target_link_libraries(${t} PUBLIC OpenMP::OpenMP_C)
-  endif()
+  target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endforeach()
+# the shared library hides its dependencies; the static one hands them on
+target_link_libraries(sprout PRIVATE ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS m)
+target_link_libraries(sprout_static PUBLIC ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS m)
+if(OpenMP_C_FOUND)
+  target_link_libraries(sprout PRIVATE OpenMP::OpenMP_C)
+  target_link_libraries(sprout_static PUBLIC OpenMP::OpenMP_C)
+endif()
 
 # ---- the Lua binding: sees include/ only (lib/ is not on its include path)
 add_subdirectory(lua)
 
-enable_testing()
-add_subdirectory(tests)
+include(${PROJECT_SOURCE_DIR}/cmake/install.cmake)
+
+# Tests when sprout is the top project (not when a host adds it with
+# add_subdirectory or FetchContent), or when asked for.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  option(SPROUT_TESTS "Build sprout's tests" ON)
+else()
+  option(SPROUT_TESTS "Build sprout's tests" OFF)
+endif()
+if(SPROUT_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -7,7 +7,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 # run where they are built; NATIVE=OFF gives a portable one
 NATIVE ?= ON
 
-.PHONY: all deps build demo test test-sanitize bench clean
+.PHONY: all deps build demo test test-sanitize bench install clean
 
 all: build
 
@@ -34,5 +34,14 @@ test-sanitize: deps
 bench: build
 	bash bench/run_step_bench.sh
 
+# Install into PREFIX (default /usr/local): library, header, sprout.pc,
+# CMake package, Lua module, CLI, docs and models. A portable build.
+PREFIX ?= /usr/local
+install: deps
+	cmake -S . -B $(BUILD)-install -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSPROUT_NATIVE=$(NATIVE) \
+	      -DSPROUT_TESTS=OFF -DCMAKE_INSTALL_PREFIX=$(PREFIX)
+	cmake --build $(BUILD)-install -j$(JOBS)
+	cmake --install $(BUILD)-install
+
 clean:
-	rm -rf $(BUILD) $(BUILD)-asan
+	rm -rf $(BUILD) $(BUILD)-asan $(BUILD)-install

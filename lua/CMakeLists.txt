@@ -4,21 +4,29 @@
 set(PRELUDE_C ${CMAKE_CURRENT_BINARY_DIR}/prelude.c)
 add_custom_command(OUTPUT ${PRELUDE_C}
   COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/prelude.lua -DOUT=${PRELUDE_C}
-          -DNAME=sprout_prelude_lua -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prelude.lua ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
+          -DNAME=sprout_prelude_lua -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prelude.lua ${PROJECT_SOURCE_DIR}/cmake/embed.cmake)
 
 add_library(sprout_lua_obj OBJECT lua_sprout.c ${PRELUDE_C})
-target_include_directories(sprout_lua_obj PRIVATE ${CMAKE_SOURCE_DIR}/include)
+target_include_directories(sprout_lua_obj PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(sprout_lua_obj PRIVATE PkgConfig::LUA)
 
-# require "sprout" from a stock lua5.4: LUA_CPATH="build/lua/?.so"
+# require "sprout" from a stock lua5.4: LUA_CPATH="build/lua/?.so" in the
+# build tree; installed into lib/lua/5.4, where lua5.4 looks for the
+# default prefix. One engine: the module links the shared library (a host
+# that links libsprout and loads the module shares handles with it), and
+# exports luaopen_sprout alone.
 add_library(sprout_lua MODULE $<TARGET_OBJECTS:sprout_lua_obj>)
-set_target_properties(sprout_lua PROPERTIES OUTPUT_NAME sprout PREFIX "")
-target_link_libraries(sprout_lua PRIVATE sprout_static)
+set_target_properties(sprout_lua PROPERTIES OUTPUT_NAME sprout PREFIX ""
+                      INSTALL_RPATH "$ORIGIN/../.."
+                      LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/lua_module.map)
+target_link_libraries(sprout_lua PRIVATE sprout)
+target_link_options(sprout_lua PRIVATE
+                    "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/lua_module.map")
 
 # the sprout executable, at build/sprout
 add_executable(sprout_cli cli.c $<TARGET_OBJECTS:sprout_lua_obj>)
-target_include_directories(sprout_cli PRIVATE ${CMAKE_SOURCE_DIR}/include)
+target_include_directories(sprout_cli PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(sprout_cli PRIVATE sprout_static PkgConfig::LUA)
 set_target_properties(sprout_cli PROPERTIES OUTPUT_NAME sprout
-                      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+                      RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

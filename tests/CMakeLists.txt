@@ -4,7 +4,7 @@ file(GLOB SPROUT_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
 foreach(src ${SPROUT_C_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/lib ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/lib ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE sprout_static)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT 300)
@@ -17,7 +17,7 @@ foreach(src ${SPROUT_LUA_TESTS})
   add_test(NAME lua_${name} COMMAND $<TARGET_FILE:sprout_cli> script ${src}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(lua_${name} PROPERTIES TIMEOUT 900
-    ENVIRONMENT "SPROUT_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    ENVIRONMENT "SPROUT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   # the full scene runs are the long tests: left out of the sanitizer pass
   # (make test-sanitize runs ctest -LE heavy), run in the normal one
   if(name MATCHES "scenes")
@@ -34,3 +34,9 @@ endif()
 add_test(NAME thread_determinism COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/thread_determinism.sh
          $<TARGET_FILE:sprout_cli> ${CMAKE_CURRENT_BINARY_DIR}/thread_determinism)
 set_tests_properties(thread_determinism PROPERTIES TIMEOUT 600 LABELS heavy)
+
+# Packaging: install into a temporary prefix, build and run the examples
+# from it (tests/examples.sh).
+add_test(NAME examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples.sh
+         ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/examples)
+set_tests_properties(examples PROPERTIES TIMEOUT 600 LABELS heavy)

@@ -6,10 +6,10 @@ if(SPROUT_SANITIZE)
                   OUTPUT_VARIABLE SPROUT_PRELOAD OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh
-         $<TARGET_FILE:sprout_cli> ${CMAKE_SOURCE_DIR} $<TARGET_FILE_DIR:sprout_lua> "${SPROUT_PRELOAD}")
+         $<TARGET_FILE:sprout_cli> ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:sprout_lua> "${SPROUT_PRELOAD}")
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 300)
 
 # The layout is the architecture: the Lua binding and the CLI include only
 # the public header (and Lua's); lib/ is not on their include path either.
 add_test(NAME layout_public_header_only COMMAND bash -c
-  "! grep -nE '^#include \"' ${CMAKE_SOURCE_DIR}/lua/*.c | grep -v '\"sprout.h\"'")
+  "! grep -nE '^#include \"' ${PROJECT_SOURCE_DIR}/lua/*.c | grep -v '\"sprout.h\"'")
