@@ -295,6 +295,77 @@ int sprout_write_pvd(sprout_ctx *ctx, const char *path, int n, const double *tim
 int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                const char *outdir, const char *name, const char *stats_path);
 
+/* --------------------------------------------------------------- pictures
+ * A PNG of the mesh without a visualisation program: the boundary surface
+ * (and, with a section, the faces cut by a plane), orthographic, shaded,
+ * coloured by a point or cell field through a perceptually uniform map,
+ * with a colour bar, its range, the field name and the time. The same mesh
+ * and options give the same bytes on every run and for any thread count. */
+
+/* What a view looks from: down an axis from its positive side (x and y
+ * with z up, z with y up), the isometric (1,1,1) direction with z up, or
+ * view_dir / up of the options. */
+enum sprout_view {
+    SPROUT_VIEW_ISO = 0, SPROUT_VIEW_X, SPROUT_VIEW_Y, SPROUT_VIEW_Z, SPROUT_VIEW_CUSTOM
+};
+/* How a field of several components becomes one number: the default is
+ * the value of a scalar, the magnitude of a vector and the trace of a
+ * tensor (9 components, row-major: xx xy xz yx yy yz zx zy zz). */
+enum sprout_reduce {
+    SPROUT_REDUCE_DEFAULT = 0, SPROUT_REDUCE_COMPONENT, SPROUT_REDUCE_MAGNITUDE,
+    SPROUT_REDUCE_TRACE
+};
+
+typedef struct sprout_render_opts {
+    size_t size;         /* sizeof(sprout_render_opts): set by _init, lets the struct grow */
+    int width, height;   /* pixels, 16..8192 (default 800 x 600) */
+    /* Field to colour by (NULL: a plain grey surface): a morphogen or
+     * displacement_rate (per vertex, interpolated), or per element (flat):
+     * specified_growth, resultant_growth, residual_strain_rate,
+     * residual_strain, vorticity, polarity, polarity2, volume, quality. */
+    const char *field;
+    int reduce;          /* enum sprout_reduce */
+    int component;       /* 0-based, with SPROUT_REDUCE_COMPONENT */
+    int view;            /* enum sprout_view */
+    double view_dir[3];  /* SPROUT_VIEW_CUSTOM: from the mesh towards the eye */
+    double up[3];        /* SPROUT_VIEW_CUSTOM: up on the picture (not along view_dir) */
+    /* Section: keep the half-space n.(x - origin) <= 0 and show the faces
+     * of the elements the plane cuts. */
+    int section;
+    double section_origin[3], section_normal[3];
+    /* Colour range: by default the field's min and max over the mesh. */
+    int has_range;
+    double range[2];     /* range[0] < range[1] */
+    /* Framing: by default the projected mesh fills the picture; with
+     * has_bounds, the box [bounds[0],bounds[1]]x[bounds[2],bounds[3]]x
+     * [bounds[4],bounds[5]] does (the same for all frames of a movie). */
+    int has_bounds;
+    double bounds[6];
+    const char *title;   /* first label line; NULL: the field's name */
+    int labels;          /* 1 (default): colour bar, range, title, time */
+} sprout_render_opts;
+
+/* Defaults: 800 x 600, no field, isometric, no section, labels on. */
+void sprout_render_opts_init(sprout_render_opts *o);
+/* Render into rgb (3 * width * height bytes, rows top to bottom). range,
+ * if non-NULL, receives the colour range used (0, 0 without a field).
+ * Tetrahedral meshes; a non-finite field value is an error (SPROUT_ENAN). */
+int sprout_render_rgb(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render_opts *o,
+                      unsigned char *rgb, double range[2]);
+/* The same picture as an 8-bit RGB PNG, written atomically (temporary file
+ * and rename); fixed compression settings and no timestamp. */
+int sprout_render_png(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render_opts *o,
+                      const char *path, double range[2]);
+/* Any 8-bit RGB picture (3 * width * height bytes, rows top to bottom) as
+ * a PNG, atomically, with the same fixed settings; comment (may be NULL)
+ * goes into a tEXt chunk. For hosts composing pictures (contact sheets). */
+int sprout_write_png(sprout_ctx *ctx, const char *path, int width, int height,
+                     const unsigned char *rgb, const char *comment);
+/* Read a .vtu written by sprout_write_vtu (binary or ASCII) back into a
+ * mesh: positions (also as the initial ones), tetrahedra, the morphogens,
+ * the step outputs, time and step number. */
+int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -7,7 +7,7 @@ add_custom_command(OUTPUT ${PRELUDE_C}
           -DNAME=sprout_prelude_lua -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prelude.lua ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
 
-add_library(sprout_lua_obj OBJECT lua_sprout.c ${PRELUDE_C})
+add_library(sprout_lua_obj OBJECT lua_sprout.c lua_render.c ${PRELUDE_C})
 target_include_directories(sprout_lua_obj PRIVATE ${CMAKE_SOURCE_DIR}/include)
 target_link_libraries(sprout_lua_obj PRIVATE PkgConfig::LUA)
 
@@ -17,7 +17,7 @@ set_target_properties(sprout_lua PROPERTIES OUTPUT_NAME sprout PREFIX "")
 target_link_libraries(sprout_lua PRIVATE sprout_static)
 
 # the sprout executable, at build/sprout
-add_executable(sprout_cli cli.c $<TARGET_OBJECTS:sprout_lua_obj>)
+add_executable(sprout_cli cli.c cli_render.c $<TARGET_OBJECTS:sprout_lua_obj>)
 target_include_directories(sprout_cli PRIVATE ${CMAKE_SOURCE_DIR}/include)
 target_link_libraries(sprout_cli PRIVATE sprout_static PkgConfig::LUA)
 set_target_properties(sprout_cli PROPERTIES OUTPUT_NAME sprout

@@ -252,6 +252,7 @@ int main(int argc, char **argv)
         return cmd_repl();
     if (!strcmp(argv[1], "run"))
         return cmd_run(argc - 2, argv + 2);
+    if (!strcmp(argv[1], "render")) { int sprout_cli_render(int, char **); return sprout_cli_render(argc - 2, argv + 2); }
     if (!strcmp(argv[1], "script"))
         return cmd_script(argc - 2, argv + 2);
     if (!strcmp(argv[1], "options"))

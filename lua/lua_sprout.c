@@ -1170,6 +1170,7 @@ int luaopen_sprout(lua_State *L)
     lua_pop(L, 1);
     lua_pushstring(L, SPROUT_VERSION);
     lua_setfield(L, -2, "version");
+    { int sprout_lua_render_open(lua_State *); sprout_lua_render_open(L); } /* lua_render.c */
     /* Conveniences written in Lua, compiled into the binary: called with
      * the module table, they add to it. */
     if (luaL_loadbuffer(L, sprout_prelude_lua, strlen(sprout_prelude_lua), "=sprout/prelude.lua"))

@@ -1,0 +1,474 @@
+/*
+ * vtu_read.c: a .vtu written by sprout_write_vtu read back into a mesh:
+ * points, tetrahedra, the morphogens (point data of one component), the
+ * displacement rate and the per-element step outputs, time and step.
+ *
+ * It reads sprout's own layout (binary base64 with a UInt64 byte count, or
+ * ASCII), not every VTK file: an array it does not know is an error, not
+ * skipped. Element volume and quality are recomputed from the points.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "internal.h"
+
+typedef struct rd {
+    sprout_ctx *ctx;
+    const char *path;
+    const char *text;
+} rd;
+
+static int line_of(const rd *r, const char *p)
+{
+    int line = 1;
+    for (const char *q = r->text; q < p; q++)
+        line += *q == '\n';
+    return line;
+}
+
+/* The value of attribute `name` in the tag [tag, end) into buf. */
+static int attr(const char *tag, const char *end, const char *name, char *buf, size_t len)
+{
+    size_t n = strlen(name);
+    for (const char *p = tag; p + n + 2 < end; p++)
+        if (!strncmp(p, name, n) && p[n] == '=' && p[n + 1] == '"' && (p == tag || p[-1] == ' ')) {
+            const char *v = p + n + 2, *q = memchr(v, '"', (size_t)(end - v));
+            if (!q || (size_t)(q - v) >= len)
+                return -1;
+            memcpy(buf, v, (size_t)(q - v));
+            buf[q - v] = 0;
+            return 0;
+        }
+    return -1;
+}
+
+static int b64_value(int c)
+{
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+}
+
+/* base64 of [p, end) (whitespace ignored) into a new buffer */
+static unsigned char *unbase64(const char *p, const char *end, size_t *n)
+{
+    unsigned char *out = malloc((size_t)(end - p) / 4 * 3 + 3);
+    if (!out)
+        return NULL;
+    size_t k = 0;
+    unsigned v = 0;
+    int bits = 0;
+    for (; p < end; p++) {
+        int c = (unsigned char)*p;
+        if (c == '=' || c == ' ' || c == '\n' || c == '\r' || c == '\t')
+            continue;
+        int d = b64_value(c);
+        if (d < 0) {
+            free(out);
+            return NULL;
+        }
+        v = v << 6 | (unsigned)d;
+        bits += 6;
+        if (bits >= 8) {
+            bits -= 8;
+            out[k++] = (unsigned char)(v >> bits & 255);
+        }
+    }
+    *n = k;
+    return out;
+}
+
+enum { T_F64, T_I64, T_I32, T_U8 };
+
+/* One DataArray's values as doubles; *count receives their number. */
+static int read_array(rd *r, const char *tag, const char *tagend, const char *body,
+                      const char *bodyend, const char *name, double **out, size_t *count)
+{
+    char type[32], format[32];
+    *out = NULL;
+    if (attr(tag, tagend, "type", type, sizeof type) ||
+        attr(tag, tagend, "format", format, sizeof format))
+        return sp_error(r->ctx, SPROUT_EPARSE, "%s:%d: DataArray %s without type or format",
+                        r->path, line_of(r, tag), name);
+    int t = !strcmp(type, "Float64") ? T_F64 : !strcmp(type, "Int64") ? T_I64
+          : !strcmp(type, "Int32") ? T_I32 : !strcmp(type, "UInt8") ? T_U8 : -1;
+    if (t < 0)
+        return sp_error(r->ctx, SPROUT_EPARSE,
+                        "%s:%d: DataArray %s has type %s (expected Float64, Int64, Int32 or UInt8)",
+                        r->path, line_of(r, tag), name, type);
+    if (!strcmp(format, "ascii")) {
+        size_t cap = 64, n = 0;
+        double *v = malloc(cap * sizeof *v);
+        const char *p = body;
+        while (v) {
+            while (p < bodyend && (*p == ' ' || *p == '\n' || *p == '\r' || *p == '\t'))
+                p++;
+            if (p >= bodyend)
+                break;
+            char *e;
+            double x = strtod(p, &e);
+            if (e == p || e > bodyend) {
+                free(v);
+                return sp_error(r->ctx, SPROUT_EPARSE, "%s:%d: DataArray %s: not a number",
+                                r->path, line_of(r, p), name);
+            }
+            p = e;
+            if (n == cap) {
+                double *nv = realloc(v, 2 * cap * sizeof *nv);
+                if (!nv)
+                    break;
+                v = nv;
+                cap *= 2;
+            }
+            v[n++] = x;
+        }
+        if (!v || p < bodyend) {
+            free(v);
+            return sp_error(r->ctx, SPROUT_ENOMEM, "%s: out of memory", r->path);
+        }
+        *out = v;
+        *count = n;
+        return SPROUT_OK;
+    }
+    if (strcmp(format, "binary"))
+        return sp_error(r->ctx, SPROUT_EPARSE,
+                        "%s:%d: DataArray %s has format %s (expected binary or ascii)", r->path,
+                        line_of(r, tag), name, format);
+    size_t nb;
+    unsigned char *raw = unbase64(body, bodyend, &nb);
+    if (!raw)
+        return sp_error(r->ctx, SPROUT_EPARSE, "%s:%d: DataArray %s: bad base64 (or out of memory)",
+                        r->path, line_of(r, body), name);
+    uint64_t hdr = 0;
+    static const int SIZE[] = {8, 8, 4, 1};
+    if (nb >= 8)
+        memcpy(&hdr, raw, 8);
+    if (nb < 8 || hdr != nb - 8 || hdr % (uint64_t)SIZE[t]) {
+        free(raw);
+        return sp_error(r->ctx, SPROUT_EPARSE,
+                        "%s:%d: DataArray %s: byte count %llu does not match its %zu bytes of data",
+                        r->path, line_of(r, body), name, (unsigned long long)hdr,
+                        nb >= 8 ? nb - 8 : 0);
+    }
+    size_t n = (size_t)hdr / (size_t)SIZE[t];
+    double *v = malloc((n ? n : 1) * sizeof *v);
+    if (!v) {
+        free(raw);
+        return sp_error(r->ctx, SPROUT_ENOMEM, "%s: out of memory", r->path);
+    }
+    const unsigned char *d = raw + 8;
+    for (size_t i = 0; i < n; i++) {
+        if (t == T_F64) {
+            memcpy(&v[i], d + 8 * i, 8);
+        } else if (t == T_I64) {
+            int64_t x;
+            memcpy(&x, d + 8 * i, 8);
+            v[i] = (double)x;
+        } else if (t == T_I32) {
+            int32_t x;
+            memcpy(&x, d + 4 * i, 4);
+            v[i] = x;
+        } else {
+            v[i] = d[i];
+        }
+    }
+    free(raw);
+    *out = v;
+    *count = n;
+    return SPROUT_OK;
+}
+
+static char *slurp(sprout_ctx *ctx, const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        sp_error(ctx, SPROUT_EIO, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    size_t cap = 1 << 16, n = 0;
+    char *s = malloc(cap);
+    while (s) {
+        size_t k = fread(s + n, 1, cap - n - 1, f);
+        n += k;
+        if (n + 1 < cap)
+            break;
+        char *t = realloc(s, 2 * cap);
+        if (!t) {
+            free(s);
+            s = NULL;
+            break;
+        }
+        s = t;
+        cap *= 2;
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (!s) {
+        sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
+        return NULL;
+    }
+    if (bad) {
+        free(s);
+        sp_error(ctx, SPROUT_EIO, "%s: read failed", path);
+        return NULL;
+    }
+    s[n] = 0;
+    return s;
+}
+
+enum { SEC_NONE, SEC_FIELD, SEC_POINTDATA, SEC_CELLDATA, SEC_POINTS, SEC_CELLS };
+
+static const char *const OUT_NAMES[] = {"specified_growth", "resultant_growth",
+                                        "residual_strain_rate", "vorticity", "polarity",
+                                        "polarity2", "residual_strain"};
+static const int OUT_NC[] = {9, 9, 9, 3, 3, 3, 9};
+
+typedef struct pending {
+    char name[SP_MAX_FIELD_NAME + 32];
+    int sec;
+    double *v;
+    size_t n;
+    int line;
+} pending;
+
+int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
+{
+    if (!ctx)
+        return SPROUT_EINVAL;
+    if (!path || !out)
+        return sp_error(ctx, SPROUT_EINVAL, "sprout_read_vtu: NULL argument");
+    *out = NULL;
+    char *text = slurp(ctx, path);
+    if (!text)
+        return ctx->errcode;
+    rd r = {ctx, path, text};
+    int rc = SPROUT_OK;
+    pending *arr = NULL;
+    int narr = 0, cap = 0;
+    double *xyz = NULL;
+    int *conn = NULL;
+    sprout_mesh *m = NULL;
+    long nv = -1, ne = -1;
+    double t = 0;
+    int step = 0;
+
+    const char *piece = strstr(text, "<Piece ");
+    if (!strstr(text, "<VTKFile type=\"UnstructuredGrid\"") || !piece) {
+        rc = sp_error(ctx, SPROUT_EPARSE, "%s: not a VTK XML UnstructuredGrid (.vtu) file", path);
+        goto done;
+    }
+    {
+        const char *pe = strchr(piece, '>');
+        char buf[32];
+        if (!pe || attr(piece, pe, "NumberOfPoints", buf, sizeof buf) || (nv = atol(buf)) <= 0 ||
+            attr(piece, pe, "NumberOfCells", buf, sizeof buf) || (ne = atol(buf)) <= 0 ||
+            nv > INT32_MAX / 3 || ne > INT32_MAX / 9) {
+            rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: Piece without positive NumberOfPoints and "
+                          "NumberOfCells", path, line_of(&r, piece));
+            goto done;
+        }
+    }
+    /* the sections, in the order the writer puts them */
+    static const char *const SEC_TAG[] = {NULL, "<FieldData>", "<PointData", "<CellData",
+                                          "<Points>", "<Cells>"};
+    const char *secpos[6] = {NULL};
+    for (int s = 1; s < 6; s++)
+        secpos[s] = strstr(text, SEC_TAG[s]);
+    for (const char *p = strstr(text, "<DataArray"); p; p = strstr(p, "<DataArray")) {
+        const char *tagend = strchr(p, '>');
+        if (!tagend) {
+            rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: unterminated DataArray tag", path,
+                          line_of(&r, p));
+            goto done;
+        }
+        const char *body = tagend + 1, *bodyend = strstr(body, "</DataArray>");
+        if (!bodyend) {
+            rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: DataArray without </DataArray>", path,
+                          line_of(&r, p));
+            goto done;
+        }
+        int sec = SEC_NONE;
+        for (int s = 1; s < 6; s++)
+            if (secpos[s] && secpos[s] < p && (sec == SEC_NONE || secpos[s] > secpos[sec]))
+                sec = s;
+        if (narr == cap) {
+            cap = cap ? 2 * cap : 32;
+            pending *na = realloc(arr, (size_t)cap * sizeof *na);
+            if (!na) {
+                rc = sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
+                goto done;
+            }
+            arr = na;
+        }
+        pending *a = &arr[narr];
+        memset(a, 0, sizeof *a);
+        if (attr(p, tagend, "Name", a->name, sizeof a->name)) {
+            rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: DataArray without a Name (or too long)",
+                          path, line_of(&r, p));
+            goto done;
+        }
+        a->sec = sec;
+        a->line = line_of(&r, p);
+        narr++;
+        if ((rc = read_array(&r, p, tagend, body, bodyend, a->name, &a->v, &a->n)))
+            goto done;
+        p = bodyend;
+    }
+
+    /* geometry first: the mesh */
+    double *offs = NULL, *types = NULL, *cv = NULL;
+    size_t ncv = 0, noffs = 0, ntypes = 0;
+    for (int i = 0; i < narr; i++) {
+        pending *a = &arr[i];
+        if (a->sec == SEC_POINTS && !strcmp(a->name, "Points")) {
+            if (a->n != 3 * (size_t)nv) {
+                rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: Points has %zu values, expected 3 x %ld",
+                              path, a->line, a->n, nv);
+                goto done;
+            }
+            xyz = a->v;
+        } else if (a->sec == SEC_CELLS && !strcmp(a->name, "connectivity")) {
+            cv = a->v;
+            ncv = a->n;
+        } else if (a->sec == SEC_CELLS && !strcmp(a->name, "offsets")) {
+            offs = a->v;
+            noffs = a->n;
+        } else if (a->sec == SEC_CELLS && !strcmp(a->name, "types")) {
+            types = a->v;
+            ntypes = a->n;
+        }
+    }
+    if (!xyz || !cv || !offs || !types) {
+        rc = sp_error(ctx, SPROUT_EPARSE, "%s: missing Points or Cells arrays", path);
+        goto done;
+    }
+    if (ntypes != (size_t)ne || noffs != (size_t)ne || ncv != 4 * (size_t)ne) {
+        rc = sp_error(ctx, SPROUT_EPARSE,
+                      "%s: %ld cells need %ld types, offsets and %ld connectivity entries "
+                      "(found %zu, %zu, %zu)",
+                      path, ne, ne, 4 * ne, ntypes, noffs, ncv);
+        goto done;
+    }
+    if (!(conn = malloc(4 * (size_t)ne * sizeof *conn))) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
+        goto done;
+    }
+    for (long e = 0; e < ne; e++) {
+        if (types[e] != 10 || offs[e] != 4.0 * (double)(e + 1)) {
+            rc = sp_error(ctx, SPROUT_EPARSE,
+                          "%s: cell %ld is of VTK type %g with offset %g (only tetrahedra, type "
+                          "10, are read)",
+                          path, e, types[e], offs[e]);
+            goto done;
+        }
+        for (int k = 0; k < 4; k++) {
+            double c = cv[4 * e + k];
+            if (!(c >= 0 && c < (double)nv) || c != floor(c)) {
+                rc = sp_error(ctx, SPROUT_EPARSE, "%s: cell %ld: vertex %g out of range 0..%ld",
+                              path, e, c, nv - 1);
+                goto done;
+            }
+            conn[4 * e + k] = (int)c;
+        }
+    }
+    if ((rc = sprout_mesh_from_arrays(ctx, SPROUT_T4, (int)nv, xyz, (int)ne, conn, &m)))
+        goto done;
+
+    for (int i = 0; i < narr; i++) {
+        pending *a = &arr[i];
+        if (a->sec == SEC_FIELD) {
+            if (a->n != 1) {
+                rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: FieldData %s should hold one value",
+                              path, a->line, a->name);
+                goto done;
+            }
+            if (!strcmp(a->name, "TimeValue"))
+                t = a->v[0];
+            else if (!strcmp(a->name, "step"))
+                step = (int)a->v[0];
+            continue;
+        }
+        if (a->sec == SEC_POINTDATA) {
+            if (!strcmp(a->name, "displacement_rate")) {
+                if (a->n != 3 * (size_t)nv) {
+                    rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: displacement_rate has %zu values, "
+                                  "expected 3 x %ld", path, a->line, a->n, nv);
+                    goto done;
+                }
+                m->out_u = a->v;
+                a->v = NULL;
+                continue;
+            }
+            if (a->n != (size_t)nv) {
+                rc = sp_error(ctx, SPROUT_EPARSE,
+                              "%s:%d: point array %s has %zu values, expected %ld (one per vertex)",
+                              path, a->line, a->name, a->n, nv);
+                goto done;
+            }
+            int f;
+            if ((rc = sprout_field_add(ctx, m, a->name, &f)))
+                goto done;
+            int nonzero = 0;
+            for (long k = 0; k < nv; k++)
+                nonzero |= a->v[k] != 0;
+            /* a field the model never set reads back as zeros; setting it
+             * here would change KPAR2's "never set" rule for further steps */
+            double *dst = nonzero ? sprout_field_write(m, f) : m->fields[f].v;
+            memcpy(dst, a->v, (size_t)nv * sizeof *dst);
+            continue;
+        }
+        if (a->sec == SEC_CELLDATA) {
+            if (!strcmp(a->name, "volume") || !strcmp(a->name, "quality"))
+                continue; /* recomputed from the points */
+            int k = 0, nk = (int)(sizeof OUT_NAMES / sizeof *OUT_NAMES);
+            while (k < nk && strcmp(a->name, OUT_NAMES[k]))
+                k++;
+            if (k == nk) {
+                rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: unknown cell array %s", path, a->line,
+                              a->name);
+                goto done;
+            }
+            if (a->n != (size_t)OUT_NC[k] * (size_t)ne) {
+                rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: %s has %zu values, expected %d x %ld",
+                              path, a->line, a->name, a->n, OUT_NC[k], ne);
+                goto done;
+            }
+            double **slot = k == 0 ? &m->out_G : k == 1 ? &m->out_growth
+                          : k == 2 ? &m->out_resid_rate : k == 3 ? &m->out_vort
+                          : k == 4 ? &m->out_pol : k == 5 ? &m->out_pol2 : &m->resid;
+            if (k == 6) {
+                memcpy(m->resid, a->v, a->n * sizeof *a->v);
+            } else {
+                free(*slot);
+                *slot = a->v;
+                a->v = NULL;
+            }
+            continue;
+        }
+        if (a->sec == SEC_POINTS || a->sec == SEC_CELLS)
+            continue;
+        rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: DataArray %s outside the known sections", path,
+                      a->line, a->name);
+        goto done;
+    }
+    m->t = t;
+    m->step = step;
+    *out = m;
+    m = NULL;
+done:
+    sprout_mesh_destroy(&m);
+    for (int i = 0; i < narr; i++)
+        free(arr[i].v);
+    free(arr);
+    free(conn);
+    free(text);
+    return rc;
+}
