@@ -3,6 +3,8 @@
  * (as lua.c is of the Lua API).
  *
  *   sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] [--stats FILE.json]
+ *              [--png] [--png-field F]      a picture per written stage
+ *   sprout render STAGE.vtu ...        pictures of stages (lua/cli_render.c)
  *   sprout script FILE.lua [ARGS...]   run a Lua script with `sprout` loaded
  *   sprout options                     list the options, defaults and help
  *   sprout [repl]                      interactive Lua with `sprout` loaded
@@ -56,7 +58,8 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] "
-            "[--stats FILE.json]\n"
+            "[--stats FILE.json] [--png] [--png-field F]\n"
+            "       sprout render STAGE.vtu [...] [-o OUT.png] [--field F ...] (sprout render -h)\n"
             "       sprout script FILE.lua [ARGS...]\n"
             "       sprout options\n"
             "       sprout [repl]\n");
@@ -64,7 +67,8 @@ static void usage(FILE *f)
 
 static int cmd_run(int argc, char **argv)
 {
-    const char *model = NULL, *outdir = NULL, *stats = NULL, *steps = NULL;
+    const char *model = NULL, *outdir = NULL, *stats = NULL, *steps = NULL, *png_field = NULL;
+    int png = 0;
     lua_State *L = new_state();
     lua_getglobal(L, "sprout");
     lua_getfield(L, -1, "run_model");
@@ -75,7 +79,7 @@ static int cmd_run(int argc, char **argv)
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         if ((!strcmp(a, "-o") || !strcmp(a, "--steps") || !strcmp(a, "--set") ||
-             !strcmp(a, "--stats")) && i + 1 >= argc) {
+             !strcmp(a, "--stats") || !strcmp(a, "--png-field")) && i + 1 >= argc) {
             fprintf(stderr, "sprout run: %s needs a value\n", a);
             lua_close(L);
             return 2;
@@ -86,6 +90,11 @@ static int cmd_run(int argc, char **argv)
             steps = argv[++i];
         } else if (!strcmp(a, "--stats")) {
             stats = argv[++i];
+        } else if (!strcmp(a, "--png")) {
+            png = 1;
+        } else if (!strcmp(a, "--png-field")) {
+            png = 1;
+            png_field = argv[++i];
         } else if (!strcmp(a, "--set")) {
             const char *kv = argv[++i], *eq = strchr(kv, '=');
             if (!eq || eq == kv) {
@@ -127,6 +136,10 @@ static int cmd_run(int argc, char **argv)
     if (stats) {
         lua_pushstring(L, stats);
         lua_setfield(L, -2, "stats");
+    }
+    if (png) { /* a picture per stage (lua/lua_render.c through the prelude) */
+        lua_pushstring(L, png_field ? png_field : "");
+        lua_setfield(L, -2, "png");
     }
     if (steps) {
         char *end;

@@ -44,11 +44,35 @@ function sprout.run_model(path, args)
   for _, kv in ipairs(args.set or {}) do set_option("--set", kv[1], kv[2]) end
   if args.steps then set_option("--steps", "steps", args.steps) end
   local name = args.name or model.name or path:match("([^/]+)%.lua$") or "model"
-  sprout.run {
+  local outdir = args.outdir or ("out/" .. name)
+  local ok, err = pcall(sprout.run, {
     mesh = model.mesh, interaction = model.interaction, name = name,
-    outdir = args.outdir or ("out/" .. name), stats = args.stats, quiet = args.quiet,
-  }
+    outdir = outdir, stats = args.stats, quiet = args.quiet,
+  })
+  -- args.png (a field name, or "" for the plain shape): a picture of every
+  -- stage written, even of a run that failed, next to its .vtu
+  if args.png then sprout.render_stages(outdir, name, { field = args.png ~= "" and args.png or nil }) end
+  if not ok then error(err, 0) end
   return model
+end
+
+-- The stages of the series outdir/name.pvd, as paths.
+function sprout.stages(outdir, name)
+  local f = io.open(outdir .. "/" .. name .. ".pvd", "r")
+  if not f then return {} end
+  local files = {}
+  for file in f:read("a"):gmatch('file="([^"]*)"') do files[#files + 1] = outdir .. "/" .. file end
+  f:close()
+  return files
+end
+
+-- A picture per stage of the series (the frames of a movie: one range and
+-- framing for all), NAME-000010.png beside NAME-000010.vtu. opts as for
+-- render_vtu. Returns the pictures' paths.
+function sprout.render_stages(outdir, name, opts)
+  local files = sprout.stages(outdir, name)
+  if #files == 0 then return {} end
+  return (sprout.render_vtu(files, opts or {}))
 end
 
 local M = sprout.mesh_methods
