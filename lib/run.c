@@ -22,7 +22,40 @@ typedef struct run_state {
     char **files;
     FILE *stats;
     int nstats;
+    /* the stage lines' figures, for the stats JSON's "stages" array */
+    char *stagejs;
+    size_t stagelen, stagecap;
 } run_state;
+
+/* Append one stage record to rs->stagejs (dropped, like the rest of the
+ * stats, only if memory runs out). */
+static void stage_record(run_state *rs, const sprout_mesh *m, double V, const double ext[3],
+                         double qmin, double qmed, double resid, double t_step)
+{
+    if (!rs->stats)
+        return;
+    char rec[512];
+    int n = snprintf(rec, sizeof rec,
+                     "%s\n    {\"step\": %d, \"t\": %.10g, \"vertices\": %d, \"elements\": %d, "
+                     "\"volume\": %.10g, \"extents\": [%.10g, %.10g, %.10g], \"quality_min\": %.4g, "
+                     "\"quality_median\": %.4g, \"max_residual\": %.6g, \"step_time\": %.6g}",
+                     rs->stagelen ? "," : "", m->step, m->t, m->nv, m->ne, V, ext[0], ext[1],
+                     ext[2], qmin, qmed, resid, t_step);
+    if (n < 0 || (size_t)n >= sizeof rec)
+        return;
+    if (rs->stagelen + (size_t)n + 1 > rs->stagecap) {
+        size_t cap = rs->stagecap ? 2 * rs->stagecap : 4096;
+        while (cap < rs->stagelen + (size_t)n + 1)
+            cap *= 2;
+        char *b = realloc(rs->stagejs, cap);
+        if (!b)
+            return;
+        rs->stagejs = b;
+        rs->stagecap = cap;
+    }
+    memcpy(rs->stagejs + rs->stagelen, rec, (size_t)n + 1);
+    rs->stagelen += (size_t)n;
+}
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -58,7 +91,7 @@ static int write_stage(sprout_ctx *ctx, sprout_mesh *m, const char *outdir, cons
     rs->nstages++;
     if ((rc = sprout_write_pvd(ctx, pvd, rs->nstages, rs->times, (const char *const *)rs->files)))
         return rc;
-    sprout_shape sh;
+    sprout_shape sh = {0};
     double V = 0, qmin = 1, qmed = 1;
     if (sprout_mesh_shape(ctx, m, &sh) == SPROUT_OK)
         V = sh.volume;
@@ -80,6 +113,7 @@ static int write_stage(sprout_ctx *ctx, sprout_mesh *m, const char *outdir, cons
            "quality min/median=%.3f/%.3f max|resid|=%.3g  step %.3fs",
            m->step, m->t, m->nv, m->ne, refined, V, sh.extent[0], sh.extent[1], sh.extent[2], qmin,
            qmed, ctx->stats.max_residual_strain_rate, t_step);
+    stage_record(rs, m, V, sh.extent, qmin, qmed, ctx->stats.max_residual_strain_rate, t_step);
     rs->prev_ne = m->ne;
     rs->split = rs->collapsed = 0;
     return SPROUT_OK;
@@ -178,7 +212,7 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
     }
 done:
     if (rs.stats) {
-        fprintf(rs.stats, "\n]}\n");
+        fprintf(rs.stats, "\n],\n\"stages\": [%s\n]}\n", rs.stagejs ? rs.stagejs : "");
         int bad = ferror(rs.stats);
         bad |= fclose(rs.stats) != 0;
         if (!bad)
@@ -190,5 +224,6 @@ done:
         free(rs.files[i]);
     free(rs.files);
     free(rs.times);
+    free(rs.stagejs);
     return rc;
 }

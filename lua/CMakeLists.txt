@@ -7,7 +7,14 @@ add_custom_command(OUTPUT ${PRELUDE_C}
           -DNAME=sprout_prelude_lua -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prelude.lua ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
 
-add_library(sprout_lua_obj OBJECT lua_sprout.c lua_render.c ${PRELUDE_C})
+# the run-summary plot (lua/plot.lua), loaded by lua_render.c
+set(PLOT_C ${CMAKE_CURRENT_BINARY_DIR}/plot.c)
+add_custom_command(OUTPUT ${PLOT_C}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/plot.lua -DOUT=${PLOT_C}
+          -DNAME=sprout_plot_lua -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plot.lua ${CMAKE_SOURCE_DIR}/cmake/embed.cmake)
+
+add_library(sprout_lua_obj OBJECT lua_sprout.c lua_render.c ${PRELUDE_C} ${PLOT_C})
 target_include_directories(sprout_lua_obj PRIVATE ${CMAKE_SOURCE_DIR}/include)
 target_link_libraries(sprout_lua_obj PRIVATE PkgConfig::LUA)
 

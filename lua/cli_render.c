@@ -6,6 +6,8 @@
  *                 [--field F] [--component C] [--reduce trace|magnitude]
  *                 [--view iso|x|y|z|dx,dy,dz] [--up x,y,z] [--section x|y|z|nx,ny,nz[@ox,oy,oz]]
  *                 [--size WxH] [--range MIN,MAX] [--title T] [--no-labels] [--sheet COLUMNS]
+ *   sprout render --stats RUN.json [-o SUMMARY.svg] [--title T]
+ *                 the run's volume, extents, max residual and step time against t
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,8 +28,10 @@ static void render_usage(FILE *f)
             "         [--view iso|x|y|z|dx,dy,dz] [--up x,y,z]\n"
             "         [--section x|y|z|nx,ny,nz[@ox,oy,oz]] [--size WxH] [--range MIN,MAX]\n"
             "         [--title T] [--no-labels] [--sheet COLUMNS]\n"
+            "       sprout render --stats RUN.json [-o SUMMARY.svg] [--title T]\n"
             "  Without -o, each STAGE.vtu gives STAGE.png. Several stages share one colour\n"
-            "  range and framing (frames of a movie); --sheet tiles them into the one -o file.\n");
+            "  range and framing (frames of a movie); --sheet tiles them into the one -o file.\n"
+            "  --stats plots a run's summary (sprout run --stats) as SVG, by default RUN.svg.\n");
 }
 
 /* "a,b,c" -> a table of n numbers on the stack; 0 on a bad list */
@@ -91,7 +95,7 @@ int sprout_cli_render(int argc, char **argv)
         }
         static const char *const WITH_VALUE[] = {"-o", "--field", "--component", "--reduce",
                                                  "--view", "--up", "--section", "--size",
-                                                 "--range", "--title", "--sheet", NULL};
+                                                 "--range", "--title", "--sheet", "--stats", NULL};
         int k = 0;
         while (WITH_VALUE[k] && strcmp(WITH_VALUE[k], a))
             k++;
@@ -107,7 +111,10 @@ int sprout_cli_render(int argc, char **argv)
             return 2;
         }
         const char *v = argv[++i];
-        if (!strcmp(a, "-o")) {
+        if (!strcmp(a, "--stats")) {
+            lua_pushstring(L, v);
+            lua_setfield(L, opts, "stats");
+        } else if (!strcmp(a, "-o")) {
             lua_pushstring(L, v);
             lua_setfield(L, opts, "path");
         } else if (!strcmp(a, "--field") || !strcmp(a, "--reduce") || !strcmp(a, "--title")) {
@@ -171,6 +178,39 @@ int sprout_cli_render(int argc, char **argv)
             lua_setfield(L, opts, "columns");
         }
     }
+    lua_getfield(L, opts, "stats");
+    if (!lua_isnil(L, -1)) { /* the summary plot instead of pictures */
+        if (nfiles) {
+            fprintf(stderr, "sprout render: --stats plots a run's summary; give no .vtu with it\n");
+            lua_close(L);
+            return 2;
+        }
+        lua_getglobal(L, "sprout");
+        lua_getfield(L, -1, "plot_stats");
+        lua_pushvalue(L, -3);
+        lua_getfield(L, opts, "path");
+        if (lua_isnil(L, -1)) {
+            lua_pop(L, 1);
+            const char *j = lua_tostring(L, -1);
+            size_t n = strlen(j);
+            if (n > 5 && !strcmp(j + n - 5, ".json"))
+                lua_pushlstring(L, j, n - 5);
+            else
+                lua_pushstring(L, j);
+            lua_pushstring(L, ".svg");
+            lua_concat(L, 2);
+        }
+        lua_getfield(L, opts, "title");
+        if (lua_pcall(L, 3, 1, 1) != LUA_OK) {
+            fprintf(stderr, "sprout: %s\n", lua_tostring(L, -1));
+            lua_close(L);
+            return 1;
+        }
+        printf("%s\n", lua_tostring(L, -1));
+        lua_close(L);
+        return 0;
+    }
+    lua_pop(L, 1);
     if (nfiles == 0) {
         render_usage(stderr);
         lua_close(L);

@@ -467,6 +467,8 @@ static int l_render_vtu(lua_State *L)
     return 3;
 }
 
+extern const char sprout_plot_lua[]; /* lua/plot.lua, compiled in */
+
 /* Called by luaopen_sprout with the module table on top. */
 int sprout_lua_render_open(lua_State *L)
 {
@@ -481,5 +483,9 @@ int sprout_lua_render_open(lua_State *L)
     lua_setfield(L, -2, "read_vtu");
     lua_pushcfunction(L, l_render_vtu);
     lua_setfield(L, -2, "render_vtu");
+    if (luaL_loadbuffer(L, sprout_plot_lua, strlen(sprout_plot_lua), "=sprout/plot.lua"))
+        return lua_error(L);
+    lua_pushvalue(L, -2);
+    lua_call(L, 1, 0);
     return 0;
 }

@@ -51,7 +51,11 @@ function sprout.run_model(path, args)
   })
   -- args.png (a field name, or "" for the plain shape): a picture of every
   -- stage written, even of a run that failed, next to its .vtu
-  if args.png then sprout.render_stages(outdir, name, { field = args.png ~= "" and args.png or nil }) end
+  -- and, with args.stats, the run's summary plot beside the stats file
+  if args.png then
+    sprout.render_stages(outdir, name, { field = args.png ~= "" and args.png or nil })
+    if args.stats then sprout.plot_stats(args.stats, (args.stats:gsub("%.json$", "")) .. ".svg", name) end
+  end
   if not ok then error(err, 0) end
   return model
 end
