@@ -71,6 +71,18 @@ static int get_vec3(lua_State *L, int t, const char *key, double v[3])
     return 1;
 }
 
+/* the value on top of the stack, one of list (default def when nil) */
+static int choice(lua_State *L, const char *key, const char *def, const char *const list[],
+                  const char *help)
+{
+    const char *v = lua_isnil(L, -1) && def ? def : lua_tostring(L, -1);
+    for (int i = 0; v && list[i]; i++)
+        if (!strcmp(v, list[i]))
+            return i;
+    return luaL_error(L, "render: %s = '%s' (expected %s)", key,
+                      v ? v : luaL_typename(L, -1), help);
+}
+
 static const char *const KNOWN[] = {"path", "field", "component", "reduce", "view", "up",
                                     "section", "range", "bounds", "title", "labels", "width",
                                     "height", "columns", NULL};
@@ -113,7 +125,7 @@ static void read_opts(lua_State *L, int t, const sprout_mesh *m, sprout_render_o
 
     static const char *const REDUCE[] = {"default", "component", "magnitude", "trace", NULL};
     lua_getfield(L, t, "reduce");
-    o->reduce = luaL_checkoption(L, -1, "default", REDUCE);
+    o->reduce = choice(L, "reduce", "default", REDUCE, "trace, magnitude or component");
     lua_pop(L, 1);
     lua_getfield(L, t, "component");
     if (lua_type(L, -1) == LUA_TNUMBER) {
@@ -177,7 +189,7 @@ static void read_opts(lua_State *L, int t, const sprout_mesh *m, sprout_render_o
     lua_getfield(L, t, "view");
     if (lua_type(L, -1) == LUA_TSTRING) {
         static const char *const VIEWS[] = {"iso", "x", "y", "z", NULL};
-        o->view = luaL_checkoption(L, -1, NULL, VIEWS);
+        o->view = choice(L, "view", NULL, VIEWS, "iso, x, y, z or {dx, dy, dz}");
     } else if (lua_istable(L, -1)) {
         o->view = SPROUT_VIEW_CUSTOM;
         get_vec3(L, t, "view", o->view_dir);
