@@ -408,13 +408,36 @@ static void raster_tri(raster *R, const camera *c, const pvert *a, const pvert *
     if (j0 < 0) j0 = 0;
     if (i1 > R->w - 1) i1 = R->w - 1;
     if (j1 > R->h - 1) j1 = R->h - 1;
+    /* barycentric weights as affine functions of the sample position:
+     * w_k = A[k] px + B[k] py + C[k] */
+    double A[3], B[3], C[3];
+    for (int k = 0; k < 3; k++) {
+        int a = (k + 1) % 3, b = (k + 2) % 3;
+        A[k] = (Y[a] - Y[b]) / area;
+        B[k] = (X[b] - X[a]) / area;
+        C[k] = (X[a] * Y[b] - X[b] * Y[a]) / area;
+    }
     for (int j = j0; j <= j1; j++) {
         double py = j + 0.5;
-        for (int i = i0; i <= i1; i++) {
+        /* the row's span where all three weights are >= 0 (one sample of
+         * slack each side; the test below decides) */
+        double lo = i0, hi = i1;
+        for (int k = 0; k < 3; k++) {
+            double c = B[k] * py + C[k];
+            if (A[k] > 0)
+                lo = fmax(lo, floor(-c / A[k] - 0.5) - 1);
+            else if (A[k] < 0)
+                hi = fmin(hi, ceil(-c / A[k] - 0.5) + 1);
+            else if (c < 0)
+                hi = lo - 1;
+        }
+        if (!(lo <= hi)) /* also: an edge seen edge-on sends a bound to inf */
+            continue;
+        for (int i = (int)lo; i <= (int)hi; i++) {
             double px = i + 0.5;
-            double w0 = ((X[1] - px) * (Y[2] - py) - (X[2] - px) * (Y[1] - py)) / area;
-            double w1 = ((X[2] - px) * (Y[0] - py) - (X[0] - px) * (Y[2] - py)) / area;
-            double w2 = 1 - w0 - w1;
+            double w0 = A[0] * px + B[0] * py + C[0];
+            double w1 = A[1] * px + B[1] * py + C[1];
+            double w2 = A[2] * px + B[2] * py + C[2];
             if (w0 < 0 || w1 < 0 || w2 < 0)
                 continue;
             double z = w0 * Z[0] + w1 * Z[1] + w2 * Z[2];
