@@ -784,14 +784,11 @@ static void draw_labels(image *im, const sprout_render_opts *o, const layout *L,
     char buf[160];
     const char *title = o->title ? o->title : has_field ? label : "";
     draw_text(im, pad, pad, sc, title, INK);
-    snprintf(buf, sizeof buf, "t = %.6g   step %d", m->t, m->step);
+    int n = snprintf(buf, sizeof buf, "t = %.6g   step %d", m->t, m->step);
+    if (o->section)
+        snprintf(buf + n, sizeof buf - (size_t)n, "   section n = (%.3g, %.3g, %.3g)",
+                 o->section_normal[0], o->section_normal[1], o->section_normal[2]);
     draw_text(im, pad, pad + line, sc, buf, INK);
-    if (o->section) {
-        snprintf(buf, sizeof buf, "section n = (%.3g, %.3g, %.3g)", o->section_normal[0],
-                 o->section_normal[1], o->section_normal[2]);
-        int tw = text_width(sc, buf);
-        draw_text(im, im->w - tw - pad, pad, sc, buf, INK);
-    }
     if (!has_field)
         return;
     int h = L->by1 - L->by0;
