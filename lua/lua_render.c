@@ -206,8 +206,16 @@ static void read_opts(lua_State *L, int t, const sprout_mesh *m, sprout_render_o
         luaL_error(L, "render: view must be \"iso\", \"x\", \"y\", \"z\" or {dx, dy, dz}");
     }
     lua_pop(L, 1);
-    if (get_vec3(L, t, "up", o->up) && o->view != SPROUT_VIEW_CUSTOM)
-        luaL_error(L, "render: up goes with an explicit view = {dx, dy, dz}");
+    if (get_vec3(L, t, "up", o->up)) {
+        if (o->view != SPROUT_VIEW_CUSTOM)
+            luaL_error(L, "render: up goes with an explicit view = {dx, dy, dz}");
+    } else if (o->view == SPROUT_VIEW_CUSTOM) {
+        /* z up, unless the view is (nearly) along z: then y */
+        const double *d = o->view_dir;
+        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        o->up[0] = o->up[1] = o->up[2] = 0;
+        o->up[n > 0 && fabs(d[2]) > 0.9 * n ? 1 : 2] = 1;
+    }
 
     lua_getfield(L, t, "range");
     if (!lua_isnil(L, -1)) {

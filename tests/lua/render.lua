@@ -84,6 +84,8 @@ fails("unknown field 'NOPE'", m.render, m, { path = dir .. "/x.png", field = "NO
 fails("view = 'diagonal' (expected iso", m.render, m, { path = dir .. "/x.png", view = "diagonal" })
 fails("component 4 of field 'vorticity' out of range 0..2", m.render, m, { path = dir .. "/x.png", field = "vorticity", component = 5 })
 fails("cannot open", sprout.read_vtu, dir .. "/none.vtu")
+fails("along the view direction", m.render, m, { path = dir .. "/x.png", view = { 0, 0, 1 }, up = { 0, 0, 2 } })
+check(pcall(m.render, m, { path = dir .. "/x.png", view = { 0, 0, 1 } }), "view along z without up (y is up)")
 
 -- the stats JSON's stage records and the summary plot
 local js = sprout.json_decode(read(dir .. "/c.json"))
