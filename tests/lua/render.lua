@@ -107,6 +107,21 @@ check(sh(string.format("%q render %q --section 0,0,1@0,0,0.2 --view iso -o %q", 
 check(not sh(string.format("%q render %q --size 10x10", exe, stages[2])), "render --size 10x10 should fail")
 check(not sh(string.format("%q render %q --bogus", exe, stages[2])), "render --bogus should fail")
 check(sh(string.format("%q render --stats %q", exe, dir .. "/c.json")) and read(dir .. "/c.svg"), "render --stats")
+-- m:show: writes the picture and starts $SPROUT_VIEWER on it
+local f = io.open(dir .. "/show.lua", "w")
+f:write(string.format([[
+local m = sprout.cube { semidiameter = 1, divisions = 2 }
+local p, opened = m:show { path = %q, width = 64, height = 48 }
+assert(p == %q and opened, "m:show: " .. tostring(p) .. " " .. tostring(opened))
+]], dir .. "/show.png", dir .. "/show.png"))
+f:close()
+local v = io.open(dir .. "/viewer.sh", "w")
+v:write('#!/bin/sh\ncp "$1" "$(dirname "$1")/seen"\n')
+v:close()
+check(sh(string.format("chmod +x %q && SPROUT_VIEWER=%q %q script %q", dir .. "/viewer.sh", dir .. "/viewer.sh",
+  exe, dir .. "/show.lua")), "m:show under SPROUT_VIEWER")
+for _ = 1, 50 do if read(dir .. "/seen") then break end os.execute("sleep 0.1") end
+check(png_size(dir .. "/seen") == 64, "the viewer was not given the picture")
 
 os.execute("rm -rf '" .. dir .. "'")
 if failures > 0 then error(failures .. " check(s) failed") end
