@@ -107,6 +107,25 @@ check(sh(string.format("%q render %q --section 0,0,1@0,0,0.2 --view iso -o %q", 
 check(not sh(string.format("%q render %q --size 10x10", exe, stages[2])), "render --size 10x10 should fail")
 check(not sh(string.format("%q render %q --bogus", exe, stages[2])), "render --bogus should fail")
 check(sh(string.format("%q render --stats %q", exe, dir .. "/c.json")) and read(dir .. "/c.svg"), "render --stats")
+-- sprout run --png: a picture beside every stage written, also when the run fails
+local mf = io.open(dir .. "/fail.lua", "w")
+mf:write([[
+local sprout = require "sprout"
+return { mesh = sprout.cube { semidiameter = 1, divisions = 2 }, options = { dt = 0.1, steps = 4 },
+  interaction = function(m, t, dt, step)
+    if step == 3 then error("stop here") end
+    m:growth(0.2, nil, 0.1)
+  end }
+]])
+mf:close()
+check(not sh(string.format("%q run %q -o %q --png --stats %q", exe, dir .. "/fail.lua", dir .. "/runpng",
+  dir .. "/runpng.json")), "the failing run should fail")
+for _, n in ipairs { 0, 1, 2 } do
+  local png = string.format("%s/runpng/fail-%06d.png", dir, n)
+  check(png_size(png) == 800, "run --png: no picture " .. png)
+end
+check(read(dir .. "/runpng.svg"), "run --png --stats: no summary plot")
+
 -- m:show: writes the picture and starts $SPROUT_VIEWER on it
 local f = io.open(dir .. "/show.lua", "w")
 f:write(string.format([[
