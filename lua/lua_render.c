@@ -245,6 +245,16 @@ static void read_opts(lua_State *L, int t, const sprout_mesh *m, sprout_render_o
 
 static int raise(lua_State *L, sprout_ctx *ctx) { return luaL_error(L, "%s", sprout_errmsg(ctx)); }
 
+/* an error about stage file f: its name first */
+static int raise_file(lua_State *L, sprout_ctx *ctx, const char *f)
+{
+    const char *msg = sprout_errmsg(ctx);
+    size_t n = strlen(f);
+    if (!strncmp(msg, f, n) && msg[n] == ':') /* the reader's messages name it already */
+        return luaL_error(L, "%s", msg);
+    return luaL_error(L, "%s: %s", f, msg);
+}
+
 /* m:render{path = "x.png", ...} -> path, min, max */
 static int m_render(lua_State *L)
 {
@@ -411,7 +421,7 @@ static int l_render_vtu(lua_State *L)
             o.width = o.height = 16;
             o.labels = 0;
             if (sprout_render_rgb(ctx, *m, &o, px, r))
-                return raise(L, ctx);
+                return raise_file(L, ctx, f);
             range[0] = fmin(range[0], r[0]);
             range[1] = fmax(range[1], r[1]);
         }
@@ -461,7 +471,7 @@ static int l_render_vtu(lua_State *L)
         }
         if (columns > 0) {
             if (sprout_render_rgb(ctx, *m, &o, tile, used))
-                return raise(L, ctx);
+                return raise_file(L, ctx, f);
             int c = (i - 1) % columns, r = (i - 1) / columns;
             for (int y = 0; y < th; y++)
                 memcpy(sheet + 3 * (((size_t)r * th + y) * (size_t)tw * cols + (size_t)c * tw),
@@ -469,7 +479,7 @@ static int l_render_vtu(lua_State *L)
         } else {
             const char *png = png_name(L, pattern, f, i - 1);
             if (sprout_render_png(ctx, *m, &o, png, used))
-                return raise(L, ctx);
+                return raise_file(L, ctx, f);
             lua_pushstring(L, png);
             lua_rawseti(L, out, i);
         }
