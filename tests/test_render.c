@@ -291,5 +291,9 @@ int main(void)
     test_png_and_readback(ctx);
     test_errors(ctx);
     sprout_ctx_destroy(&ctx);
+    const char *files[] = {"render_a.png", "render_b.png", "render_stage.vtu",
+                           "render_stage_ascii.vtu", "render_bad.vtu"};
+    for (size_t i = 0; i < sizeof files / sizeof *files; i++)
+        remove(files[i]);
     CHECK_DONE();
 }
