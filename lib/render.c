@@ -371,10 +371,9 @@ typedef struct pvert {
 
 typedef struct raster {
     int w, h;         /* samples */
-    double *z;        /* depth along d, -inf where empty */
+    float *z;         /* depth along d, -inf where empty */
     float *val;       /* value per sample */
     float *shade;     /* light per sample */
-    unsigned char *hit;
 } raster;
 
 static void project(const camera *c, const double *x, double *sx, double *sy, double *sz)
@@ -440,11 +439,10 @@ static void raster_tri(raster *R, const camera *c, const pvert *a, const pvert *
             double w2 = A[2] * px + B[2] * py + C[2];
             if (w0 < 0 || w1 < 0 || w2 < 0)
                 continue;
-            double z = w0 * Z[0] + w1 * Z[1] + w2 * Z[2];
+            float z = (float)(w0 * Z[0] + w1 * Z[1] + w2 * Z[2]);
             size_t p = (size_t)j * R->w + i;
-            if (R->hit[p] && z <= R->z[p])
+            if (z <= R->z[p])
                 continue;
-            R->hit[p] = 1;
             R->z[p] = z;
             R->val[p] = (float)(w0 * v[0]->val + w1 * v[1]->val + w2 * v[2]->val);
             R->shade[p] = (float)(w0 * L[0] + w1 * L[1] + w2 * L[2]);
@@ -864,11 +862,12 @@ static int render(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render_opt
     R.z = malloc(ns * sizeof *R.z);
     R.val = malloc(ns * sizeof *R.val);
     R.shade = malloc(ns * sizeof *R.shade);
-    R.hit = calloc(ns, 1);
-    if (!R.z || !R.val || !R.shade || !R.hit) {
+    if (!R.z || !R.val || !R.shade) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "render: out of memory for %d x %d", o->width, o->height);
         goto done;
     }
+    for (size_t p = 0; p < ns; p++)
+        R.z[p] = -INFINITY;
     if ((rc = draw_scene(ctx, m, o, &cam, &L, val, has_field ? fs.on_cells : 0, &R)))
         goto done;
     /* resolve: colour each sample, average SS x SS of them per pixel */
@@ -880,7 +879,7 @@ static int render(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render_opt
                 for (int sx = 0; sx < SS; sx++) {
                     size_t p = (size_t)(SS * y + sy) * R.w + (SS * x + sx);
                     double c[3] = {1, 1, 1};
-                    if (R.hit[p]) {
+                    if (R.z[p] > -INFINITY) {
                         if (has_field)
                             colormap(span > 0 ? (R.val[p] - range[0]) / span : 0.5, c);
                         else
@@ -909,7 +908,6 @@ done:
     free(R.z);
     free(R.val);
     free(R.shade);
-    free(R.hit);
     free(val);
     return rc;
 }
