@@ -33,6 +33,8 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
+# pictures (lib/render.c): PNG encoding
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 include(${PROJECT_SOURCE_DIR}/cmake/FindCHOLMOD.cmake)
 # Threads: OpenMP (gcc's libgomp) when available; results do not depend on
 # the number of threads (lib/parallel.h). -DSPROUT_OPENMP=OFF builds serial.
@@ -50,6 +52,7 @@ file(GLOB SPROUT_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.c)
 add_library(sprout_obj OBJECT ${SPROUT_LIB_SOURCES})
 target_include_directories(sprout_obj PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                       PRIVATE ${PROJECT_SOURCE_DIR}/lib ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(sprout_obj PRIVATE PkgConfig::PNG)
 if(OpenMP_C_FOUND)
   target_link_libraries(sprout_obj PRIVATE OpenMP::OpenMP_C)
 endif()
@@ -66,8 +69,8 @@ foreach(t sprout sprout_static)
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endforeach()
 # the shared library hides its dependencies; the static one hands them on
-target_link_libraries(sprout PRIVATE ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS m)
-target_link_libraries(sprout_static PUBLIC ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS m)
+target_link_libraries(sprout PRIVATE ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS PkgConfig::PNG m)
+target_link_libraries(sprout_static PUBLIC ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS PkgConfig::PNG m)
 if(OpenMP_C_FOUND)
   target_link_libraries(sprout PRIVATE OpenMP::OpenMP_C)
   target_link_libraries(sprout_static PUBLIC OpenMP::OpenMP_C)

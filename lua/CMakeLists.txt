@@ -7,7 +7,14 @@ add_custom_command(OUTPUT ${PRELUDE_C}
           -DNAME=sprout_prelude_lua -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prelude.lua ${PROJECT_SOURCE_DIR}/cmake/embed.cmake)
 
-add_library(sprout_lua_obj OBJECT lua_sprout.c ${PRELUDE_C})
+# the run-summary plot (lua/plot.lua), loaded by lua_render.c
+set(PLOT_C ${CMAKE_CURRENT_BINARY_DIR}/plot.c)
+add_custom_command(OUTPUT ${PLOT_C}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/plot.lua -DOUT=${PLOT_C}
+          -DNAME=sprout_plot_lua -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plot.lua ${PROJECT_SOURCE_DIR}/cmake/embed.cmake)
+
+add_library(sprout_lua_obj OBJECT lua_sprout.c lua_render.c ${PRELUDE_C} ${PLOT_C})
 target_include_directories(sprout_lua_obj PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(sprout_lua_obj PRIVATE PkgConfig::LUA)
 
@@ -25,7 +32,7 @@ target_link_options(sprout_lua PRIVATE
                     "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/lua_module.map")
 
 # the sprout executable, at build/sprout
-add_executable(sprout_cli cli.c $<TARGET_OBJECTS:sprout_lua_obj>)
+add_executable(sprout_cli cli.c cli_render.c $<TARGET_OBJECTS:sprout_lua_obj>)
 target_include_directories(sprout_cli PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(sprout_cli PRIVATE sprout_static PkgConfig::LUA)
 set_target_properties(sprout_cli PROPERTIES OUTPUT_NAME sprout
