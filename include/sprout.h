@@ -13,6 +13,17 @@
  *  - The library never aborts, exits, prints or reads the environment.
  *    Logging goes through a host callback (sprout_set_log).
  *  - Vertex and element indices are 0-based in C (the Lua layer is 1-based).
+ *  - Misuse (after SQLite's SQLITE_MISUSE) never crashes: a NULL handle,
+ *    out-pointer or name where one is required, an index or enum out of
+ *    range, a negative count, or a NULL array with a non-zero count makes a
+ *    fallible call return SPROUT_EMISUSE with a message naming the function
+ *    and the argument ("sprout_mesh_fix: vertex 12 out of range [0, 10)");
+ *    with a NULL context there is nowhere to leave a message and only the
+ *    code is returned. Accessors without a context return the neutral value
+ *    documented at each (0, -1, NULL or NaN) and change nothing; void calls
+ *    on a NULL handle do nothing. Destroying NULL, or a NULL handle, is a
+ *    no-op. Bad values of valid arguments (a negative radius, an option out
+ *    of its range, a malformed file) stay SPROUT_EINVAL, SPROUT_EPARSE etc.
  *
  * The mathematics of one growth step is FORMULATION.md section 2.
  */
@@ -40,7 +51,8 @@ enum {
     SPROUT_ECALLBACK = -8,  /* the host's interaction callback failed */
     SPROUT_EINTERRUPT = -9, /* interrupted by sprout_interrupt() */
     SPROUT_ENAN = -10,      /* a non-finite value where a number is needed */
-    SPROUT_ESTEP = -11      /* a step's specified growth exceeds max_step_growth */
+    SPROUT_ESTEP = -11,     /* a step's specified growth exceeds max_step_growth */
+    SPROUT_EMISUSE = -12    /* the API was called wrongly: NULL handle, index out of range */
 };
 
 typedef struct sprout_ctx sprout_ctx;
@@ -48,6 +60,7 @@ typedef struct sprout_mesh sprout_mesh;
 
 /* ---------------------------------------------------------------- context */
 
+/* out NULL: SPROUT_EMISUSE. */
 int sprout_ctx_create(sprout_ctx **out);
 void sprout_ctx_destroy(sprout_ctx **ctx);
 
@@ -56,23 +69,28 @@ void sprout_ctx_destroy(sprout_ctx **ctx);
  * depend on it: every sum is taken in the same order for any count. */
 int sprout_threads(void);
 
-/* The message of the last failed call on this context ("" if none). */
+/* The message of the last failed call on this context ("" if none);
+ * NULL ctx: "no context". */
 const char *sprout_errmsg(const sprout_ctx *ctx);
-/* The code of the last failed call (SPROUT_OK if none). */
+/* The code of the last failed call (SPROUT_OK if none); NULL ctx:
+ * SPROUT_EMISUSE. */
 int sprout_errcode(const sprout_ctx *ctx);
-/* Lets a host (e.g. the Lua binding) record its own error; returns code. */
+/* Lets a host (e.g. the Lua binding) record its own error; returns code.
+ * NULL ctx or fmt: SPROUT_EMISUSE, nothing recorded. */
 int sprout_set_error(sprout_ctx *ctx, int code, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
 
-/* Logging: the library calls fn(ud, message) for progress lines. */
+/* Logging: the library calls fn(ud, message) for progress lines (fn NULL:
+ * none). NULL ctx: a no-op. */
 typedef void (*sprout_log_fn)(void *ud, const char *message);
 void sprout_set_log(sprout_ctx *ctx, sprout_log_fn fn, void *ud);
 
 /* Ask a running sprout_run()/sprout_step() loop to stop at the next safe
- * point. Async-signal-safe (it only stores to a sig_atomic_t). */
+ * point. Async-signal-safe (it only stores to a sig_atomic_t). NULL ctx: a
+ * no-op. */
 void sprout_interrupt(sprout_ctx *ctx);
 
 /* ---------------------------------------------------------------- options
@@ -82,17 +100,24 @@ void sprout_interrupt(sprout_ctx *ctx);
 
 int sprout_option_set(sprout_ctx *ctx, const char *name, const char *value);
 int sprout_option_set_number(sprout_ctx *ctx, const char *name, double value);
-/* Numeric value (enum options give their index). Unknown name: NaN. */
+/* Numeric value (enum options give their index). Unknown name, NULL ctx or
+ * NULL name: NaN. */
 double sprout_option_number(const sprout_ctx *ctx, const char *name);
-/* Current value as text into buf; returns SPROUT_EINVAL for unknown names. */
+/* Current value as text into buf; returns SPROUT_EINVAL for unknown names.
+ * NULL ctx, name or buf, or len 0: SPROUT_EMISUSE. The context is const, so
+ * neither error leaves a message. */
 int sprout_option_get(const sprout_ctx *ctx, const char *name, char *buf, size_t len);
-/* Enumerate options: i from 0; returns 0 past the end. */
+/* Enumerate options: i from 0; returns 1 and fills the non-NULL pointers,
+ * 0 past the end; i < 0: SPROUT_EMISUSE with the pointers set to NULL. */
 int sprout_option_info(int i, const char **name, const char **default_value,
                        const char **help);
 
 /* ------------------------------------------------------------------- mesh */
 
 enum { SPROUT_T4 = 4, SPROUT_P6 = 6 };
+
+/* Mesh constructors set *out to NULL on any failure; out NULL, and the
+ * NULL arrays of sprout_mesh_box, are SPROUT_EMISUSE. */
 
 /* A cube [-a,a]^3 cut into n^3 cells, each into 6 tetrahedra. */
 int sprout_mesh_cube(sprout_ctx *ctx, double semidiameter, int divisions,
@@ -105,7 +130,10 @@ int sprout_mesh_box(sprout_ctx *ctx, const double half[3], const int n[3],
 int sprout_mesh_sphere(sprout_ctx *ctx, double radius, int resolution,
                        sprout_mesh **out);
 /* A mesh from arrays: nv vertices (xyz, 3*nv) and ne elements of `type`
- * (conn, type*ne, 0-based). Every element must have positive volume. */
+ * (conn, type*ne, 0-based). Every element must have positive volume.
+ * A type other than SPROUT_T4/SPROUT_P6, negative nv or ne, or xyz/conn
+ * NULL with a non-zero count: SPROUT_EMISUSE; an entry of conn outside
+ * [0, nv): SPROUT_EMESH, naming the element. */
 int sprout_mesh_from_arrays(sprout_ctx *ctx, int type, int nv, const double *xyz,
                             int ne, const int *conn, sprout_mesh **out);
 /* Gmsh .msh, ASCII format 2.2 or 4.1, tetrahedra; physical groups (of any
@@ -118,32 +146,43 @@ int sprout_mesh_read_msh(sprout_ctx *ctx, const char *path, sprout_mesh **out);
 void sprout_mesh_destroy(sprout_mesh **mesh);
 /* Back to the start: positions to the initial ones, t = 0, step 0,
  * residual strain and outputs cleared (morphogens are the model's and stay).
- * The topology is unchanged, so solver data are kept. */
+ * The topology is unchanged, so solver data are kept. NULL m: a no-op. */
 void sprout_mesh_reset(sprout_mesh *m);
 
+/* The accessors below take m NULL (and an index out of range) without
+ * harm and return the neutral value given with each. */
+/* SPROUT_T4 or SPROUT_P6; NULL m: 0. */
 int sprout_mesh_type(const sprout_mesh *m);
+/* NULL m: 0. */
 int sprout_mesh_num_vertices(const sprout_mesh *m);
+/* NULL m: 0. */
 int sprout_mesh_num_elements(const sprout_mesh *m);
-/* Current positions (3*nv), valid until the mesh next changes. */
+/* Current positions (3*nv), valid until the mesh next changes. NULL m: NULL. */
 const double *sprout_mesh_positions(const sprout_mesh *m);
 /* Positions when the mesh was created (new vertices from refinement get
- * interpolated initial positions). */
+ * interpolated initial positions). NULL m: NULL. */
 const double *sprout_mesh_initial_positions(const sprout_mesh *m);
-/* Element connectivity (type*ne). */
+/* Element connectivity (type*ne). NULL m: NULL. */
 const int *sprout_mesh_elements(const sprout_mesh *m);
-/* 1 if vertex i lies on the surface. */
+/* 1 if vertex i lies on the surface; NULL m or i outside [0, nv): 0. */
 int sprout_mesh_vertex_on_surface(const sprout_mesh *m, int i);
+/* NULL m: NaN. */
 double sprout_mesh_time(const sprout_mesh *m);
+/* Steps taken (>= 0); NULL m: -1. */
 int sprout_mesh_step_number(const sprout_mesh *m);
-/* Volume of element e in the current configuration. */
+/* Volume of element e in the current configuration; NULL m or e outside
+ * [0, ne): NaN. */
 double sprout_mesh_element_volume(const sprout_mesh *m, int e);
-/* Quality of element e in (0,1], 1 for the regular tetrahedron (mean ratio). */
+/* Quality of element e in (0,1], 1 for the regular tetrahedron (mean ratio);
+ * NULL m or e outside [0, ne): NaN. */
 double sprout_mesh_element_quality(const sprout_mesh *m, int e);
-/* Minimum and maximum dihedral angle over all tetrahedra, in degrees. */
+/* Minimum and maximum dihedral angle over all tetrahedra, in degrees, into
+ * the non-NULL pointers; NULL m: both NaN. */
 void sprout_mesh_dihedral_range(const sprout_mesh *m, double *min_deg, double *max_deg);
 
-/* Named vertex sets (from physical groups of an imported mesh). */
+/* Named vertex sets (from physical groups of an imported mesh). NULL m: 0. */
 int sprout_mesh_num_sets(const sprout_mesh *m);
+/* NULL m or s outside [0, num_sets): NULL. */
 const char *sprout_mesh_set_name(const sprout_mesh *m, int s);
 /* Vertices of set `name`: *n and *verts (valid until the mesh changes).
  * Unknown name: SPROUT_EINVAL. */
@@ -152,7 +191,9 @@ int sprout_mesh_set_vertices(sprout_ctx *ctx, const sprout_mesh *m, const char *
 /* Named element sets (from volume physical groups of an imported mesh),
  * carried through refinement (daughters inherit their parent's sets) and
  * elision (removed elements leave their sets). */
+/* NULL m: 0. */
 int sprout_mesh_num_element_sets(const sprout_mesh *m);
+/* NULL m or s outside [0, num_element_sets): NULL. */
 const char *sprout_mesh_element_set_name(const sprout_mesh *m, int s);
 /* Elements of set `name`, sorted: *n and *elems (valid until the mesh
  * changes). Unknown name: SPROUT_EINVAL. */
@@ -161,10 +202,12 @@ int sprout_mesh_element_set(sprout_ctx *ctx, const sprout_mesh *m, const char *n
 
 /* Fix displacement of vertex v along the axes in mask (bit 0 x, 1 y, 2 z).
  * mask 0 frees it. With any fixed axis, the fixed axes replace the automatic
- * removal of rigid motions. */
+ * removal of rigid motions. v outside [0, nv): SPROUT_EMISUSE; a mask
+ * outside 0..7: SPROUT_EINVAL. */
 int sprout_mesh_fix(sprout_ctx *ctx, sprout_mesh *m, int v, int mask);
 
-/* Per-element Young's modulus (default: option `young`). */
+/* Per-element Young's modulus (default: option `young`). e outside [0, ne):
+ * SPROUT_EMISUSE. */
 int sprout_mesh_set_element_young(sprout_ctx *ctx, sprout_mesh *m, int e, double E);
 
 /* ---------------------------------------------------------------- fields
@@ -172,17 +215,24 @@ int sprout_mesh_set_element_young(sprout_ctx *ctx, sprout_mesh *m, int e, double
  * always exist. Field data are read through sprout_field_read (const) and
  * written through sprout_field_write, which records that the model set the
  * field (FORMULATION 2.4: KPAR2 "never set" changes the single-polarity
- * rule). Pointers are valid until the mesh next changes size. */
+ * rule). Pointers are valid until the mesh next changes size. A field index
+ * f outside [0, field_count) is misuse: SPROUT_EMISUSE from the calls with
+ * a context, the neutral value below from the others. */
 
+/* NULL m: 0. */
 int sprout_field_count(const sprout_mesh *m);
+/* NULL m or bad f: NULL. */
 const char *sprout_field_name(const sprout_mesh *m, int f);
-/* Index of field `name`, or -1. */
+/* Index of field `name`, or -1 (also for NULL m or name). */
 int sprout_field_find(const sprout_mesh *m, const char *name);
 /* Add (or find) a field; its values start at 0. */
 int sprout_field_add(sprout_ctx *ctx, sprout_mesh *m, const char *name, int *index);
+/* NULL m or bad f: NULL. */
 const double *sprout_field_read(const sprout_mesh *m, int f);
+/* NULL m or bad f: NULL, nothing recorded as set. */
 double *sprout_field_write(sprout_mesh *m, int f);
-/* 1 if the field was ever written through sprout_field_write. */
+/* 1 if the field was ever written through sprout_field_write; NULL m or
+ * bad f: 0. */
 int sprout_field_was_set(const sprout_mesh *m, int f);
 
 /* Dynamics of a morphogen (FORMULATION 2.2): diffusion coefficient D >= 0,
@@ -191,12 +241,18 @@ int sprout_field_was_set(const sprout_mesh *m, int f);
  * A morphogen with D = a = 0 and no production is fixed in the tissue. */
 int sprout_field_set_diffusion(sprout_ctx *ctx, sprout_mesh *m, int f, double D);
 int sprout_field_set_decay(sprout_ctx *ctx, sprout_mesh *m, int f, double a);
+/* NULL m or bad f: NaN. */
 double sprout_field_diffusion(const sprout_mesh *m, int f);
+/* NULL m or bad f: NaN. */
 double sprout_field_decay(const sprout_mesh *m, int f);
-/* Writable production rates (nv), allocated as zeros on first use. */
+/* Writable production rates (nv), allocated as zeros on first use. NULL on
+ * failure (out of memory, or misuse: NULL m or bad f, with the code
+ * SPROUT_EMISUSE on ctx; NULL ctx: NULL alone). */
 double *sprout_field_production(sprout_ctx *ctx, sprout_mesh *m, int f);
+/* v outside [0, nv): SPROUT_EMISUSE. */
 int sprout_field_clamp(sprout_ctx *ctx, sprout_mesh *m, int f, int v, int on);
-/* Clamp flags (nv), or NULL if no vertex of f was ever clamped. */
+/* Clamp flags (nv), or NULL if no vertex of f was ever clamped (also for
+ * NULL m or bad f). */
 const unsigned char *sprout_field_clamps(const sprout_mesh *m, int f);
 
 /* ---------------------------------------------------------------- outputs
@@ -211,14 +267,16 @@ enum sprout_output {
     SPROUT_OUT_RESIDUAL_STRAIN,    /* 9 per element, R_e (retained state) */
     SPROUT_OUT_DISPLACEMENT_RATE   /* 3 per VERTEX, u/dt of the last step */
 };
-/* Pointer to the output array (see sizes above); NULL before any step. */
+/* Pointer to the output array (see sizes above); NULL before any step, and
+ * for NULL m or a `which` not in the enum. */
 const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which);
 
 /* ------------------------------------------------------------------ step */
 
 /* The interaction function: the model's growth rule, called first in every
- * step. Return 0 to go on; non-zero aborts the step (the host should record
- * a message with sprout_set_error and return its code). */
+ * step (NULL: none, the fields stay as they are). Return 0 to go on;
+ * non-zero aborts the step (the host should record a message with
+ * sprout_set_error and return its code). */
 typedef int (*sprout_interaction_fn)(void *ud, sprout_ctx *ctx, sprout_mesh *m,
                                      double t, double dt, int step);
 
@@ -243,6 +301,7 @@ typedef struct sprout_step_stats {
  * solve (SPROUT_ESOLVE) is retried as two half steps when option
  * retry_halvings > 0 (recursively, up to that many halvings). */
 int sprout_step(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud);
+/* NULL out: a no-op; NULL ctx: *out all zero. */
 void sprout_last_stats(const sprout_ctx *ctx, sprout_step_stats *out);
 
 /* Shape summary: volume, surface area, centroid and the principal axes and
@@ -281,7 +340,9 @@ int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path);
  * several element sets is written once per set (each copy carrying one
  * physical tag), which the reader merges back into one element. */
 int sprout_write_msh(sprout_ctx *ctx, const sprout_mesh *m, const char *path);
-/* Write a ParaView .pvd collection of n (time, file) entries, atomically. */
+/* Write a ParaView .pvd collection of n (time, file) entries, atomically.
+ * n < 0, or times, files or an entry of files NULL with n > 0:
+ * SPROUT_EMISUSE. */
 int sprout_write_pvd(sprout_ctx *ctx, const char *path, int n, const double *times,
                      const char *const *files);
 
@@ -291,7 +352,8 @@ int sprout_write_pvd(sprout_ctx *ctx, const char *path, int n, const double *tim
  * reached, writing a stage every `output_every` steps (the initial state and
  * the last are always written) into outdir as NAME-000000.vtu and NAME.pvd.
  * The .pvd is rewritten after every stage, so a stopped run leaves a valid
- * series. stats_path, if non-NULL, receives per-step timings as JSON. */
+ * series. stats_path, if non-NULL, receives per-step timings as JSON.
+ * fn may be NULL (as for sprout_step); outdir and name may not. */
 int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                const char *outdir, const char *name, const char *stats_path);
 

@@ -14,6 +14,8 @@
 
 int sprout_ctx_create(sprout_ctx **out)
 {
+    if (!out)
+        return SPROUT_EMISUSE;
     sprout_ctx *ctx = calloc(1, sizeof *ctx);
     *out = ctx;
     if (!ctx)
@@ -32,7 +34,7 @@ void sprout_ctx_destroy(sprout_ctx **pctx)
 }
 
 const char *sprout_errmsg(const sprout_ctx *ctx) { return ctx ? ctx->errmsg : "no context"; }
-int sprout_errcode(const sprout_ctx *ctx) { return ctx ? ctx->errcode : SPROUT_EINVAL; }
+int sprout_errcode(const sprout_ctx *ctx) { return ctx ? ctx->errcode : SPROUT_EMISUSE; }
 
 static int vset(sprout_ctx *ctx, int code, const char *fmt, va_list ap)
 {
@@ -52,8 +54,20 @@ int sp_error(sprout_ctx *ctx, int code, const char *fmt, ...)
     return code;
 }
 
+int sp_misuse(sprout_ctx *ctx, const char *fn, const char *fmt, ...)
+{
+    char what[sizeof ctx->errmsg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    return sp_error(ctx, SPROUT_EMISUSE, "%s: %s", fn, what);
+}
+
 int sprout_set_error(sprout_ctx *ctx, int code, const char *fmt, ...)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, fmt);
     va_list ap;
     va_start(ap, fmt);
     vset(ctx, code, fmt, ap);
@@ -63,6 +77,8 @@ int sprout_set_error(sprout_ctx *ctx, int code, const char *fmt, ...)
 
 void sprout_set_log(sprout_ctx *ctx, sprout_log_fn fn, void *ud)
 {
+    if (!ctx)
+        return;
     ctx->log = fn;
     ctx->log_ud = ud;
 }
@@ -92,4 +108,8 @@ double sp_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-void sprout_last_stats(const sprout_ctx *ctx, sprout_step_stats *out) { *out = ctx->stats; }
+void sprout_last_stats(const sprout_ctx *ctx, sprout_step_stats *out)
+{
+    if (out)
+        *out = ctx ? ctx->stats : (sprout_step_stats){0};
+}

@@ -209,8 +209,8 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
 {
     if (ncollapsed)
         *ncollapsed = 0;
-    if (!m)
-        return sp_error(ctx, SPROUT_EINVAL, "elide: NULL mesh");
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
     if (m->type != SPROUT_T4)
         return sp_error(ctx, SPROUT_EINVAL,
                         "elide: only tetrahedral meshes can be elided (this one is P6)");

@@ -8,15 +8,17 @@
 
 #include "internal.h"
 
-int sprout_field_count(const sprout_mesh *m) { return m->nfields; }
+int sprout_field_count(const sprout_mesh *m) { return m ? m->nfields : 0; }
 
 const char *sprout_field_name(const sprout_mesh *m, int f)
 {
-    return f >= 0 && f < m->nfields ? m->fields[f].name : NULL;
+    return m && f >= 0 && f < m->nfields ? m->fields[f].name : NULL;
 }
 
 int sprout_field_find(const sprout_mesh *m, const char *name)
 {
+    if (!m || !name)
+        return -1;
     for (int i = 0; i < m->nfields; i++)
         if (strcmp(m->fields[i].name, name) == 0)
             return i;
@@ -25,6 +27,10 @@ int sprout_field_find(const sprout_mesh *m, const char *name)
 
 int sprout_field_add(sprout_ctx *ctx, sprout_mesh *m, const char *name, int *index)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, name);
+    SP_CHECK_PTR(ctx, index);
     int f = sprout_field_find(m, name);
     if (f >= 0) {
         *index = f;
@@ -60,12 +66,12 @@ int sprout_field_add(sprout_ctx *ctx, sprout_mesh *m, const char *name, int *ind
 
 const double *sprout_field_read(const sprout_mesh *m, int f)
 {
-    return f >= 0 && f < m->nfields ? m->fields[f].v : NULL;
+    return m && f >= 0 && f < m->nfields ? m->fields[f].v : NULL;
 }
 
 double *sprout_field_write(sprout_mesh *m, int f)
 {
-    if (f < 0 || f >= m->nfields)
+    if (!m || f < 0 || f >= m->nfields)
         return NULL;
     m->fields[f].was_set = 1;
     return m->fields[f].v;
@@ -73,7 +79,7 @@ double *sprout_field_write(sprout_mesh *m, int f)
 
 int sprout_field_was_set(const sprout_mesh *m, int f)
 {
-    return f >= 0 && f < m->nfields && m->fields[f].was_set;
+    return m && f >= 0 && f < m->nfields && m->fields[f].was_set;
 }
 
 /* --------------------------------------------------------- dynamics */
@@ -88,6 +94,9 @@ static int check_field(sprout_ctx *ctx, const sprout_mesh *m, int f)
 
 int sprout_field_set_diffusion(sprout_ctx *ctx, sprout_mesh *m, int f, double D)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_INDEX(ctx, f, m->nfields, "field");
     int rc = check_field(ctx, m, f);
     if (rc)
         return rc;
@@ -101,6 +110,9 @@ int sprout_field_set_diffusion(sprout_ctx *ctx, sprout_mesh *m, int f, double D)
 
 int sprout_field_set_decay(sprout_ctx *ctx, sprout_mesh *m, int f, double a)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_INDEX(ctx, f, m->nfields, "field");
     int rc = check_field(ctx, m, f);
     if (rc)
         return rc;
@@ -113,16 +125,19 @@ int sprout_field_set_decay(sprout_ctx *ctx, sprout_mesh *m, int f, double a)
 
 double sprout_field_diffusion(const sprout_mesh *m, int f)
 {
-    return f >= 0 && f < m->nfields ? m->fields[f].D : NAN;
+    return m && f >= 0 && f < m->nfields ? m->fields[f].D : NAN;
 }
 
 double sprout_field_decay(const sprout_mesh *m, int f)
 {
-    return f >= 0 && f < m->nfields ? m->fields[f].decay : NAN;
+    return m && f >= 0 && f < m->nfields ? m->fields[f].decay : NAN;
 }
 
 double *sprout_field_production(sprout_ctx *ctx, sprout_mesh *m, int f)
 {
+    SP_CHECK_CTX_RET(ctx, NULL);
+    SP_CHECK_PTR_RET(ctx, m, NULL);
+    SP_CHECK_INDEX_RET(ctx, f, m->nfields, "field", NULL);
     if (check_field(ctx, m, f))
         return NULL;
     sp_field *fd = &m->fields[f];
@@ -133,6 +148,10 @@ double *sprout_field_production(sprout_ctx *ctx, sprout_mesh *m, int f)
 
 int sprout_field_clamp(sprout_ctx *ctx, sprout_mesh *m, int f, int v, int on)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_INDEX(ctx, f, m->nfields, "field");
+    SP_CHECK_INDEX(ctx, v, m->nv, "vertex");
     int rc = check_field(ctx, m, f);
     if (rc)
         return rc;
@@ -148,5 +167,5 @@ int sprout_field_clamp(sprout_ctx *ctx, sprout_mesh *m, int f, int v, int on)
 
 const unsigned char *sprout_field_clamps(const sprout_mesh *m, int f)
 {
-    return f >= 0 && f < m->nfields ? m->fields[f].clamp : NULL;
+    return m && f >= 0 && f < m->nfields ? m->fields[f].clamp : NULL;
 }

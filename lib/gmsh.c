@@ -1033,6 +1033,11 @@ done:
 
 int sprout_mesh_read_msh(sprout_ctx *ctx, const char *path, sprout_mesh **out)
 {
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, path);
+    SP_CHECK_PTR(ctx, out);
     if (!ctx)
         return SPROUT_EINVAL;
     if (!path || !out)
@@ -1124,6 +1129,9 @@ done:
  * comes back as the union of the two. Written to path.tmp and renamed. */
 int sprout_write_msh(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, path);
     if (m->type != SPROUT_T4)
         return sp_error(ctx, SPROUT_EINVAL, "%s: only tetrahedral meshes can be written as .msh", path);
     char tmp[4096];

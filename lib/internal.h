@@ -118,6 +118,41 @@ void sp_log(sprout_ctx *ctx, const char *fmt, ...)
     ;
 double sp_now(void); /* monotonic seconds */
 
+/* Misuse checks at the top of the public entry points (SPROUT_EMISUSE,
+ * sprout.h): a NULL context returns the code alone (there is nowhere to put
+ * a message); anything else leaves a message naming the function (__func__)
+ * and the argument. The _RET forms are for functions that return a pointer
+ * or a value rather than a status. Accessors without a context return
+ * their neutral value with a plain if. */
+#define SP_CHECK_CTX_RET(ctx, ret)                                           \
+    do {                                                                     \
+        if (!(ctx))                                                          \
+            return ret;                                                      \
+    } while (0)
+#define SP_CHECK_CTX(ctx) SP_CHECK_CTX_RET(ctx, SPROUT_EMISUSE)
+/* cond must hold, else the message fmt (after "function: ") */
+#define SP_CHECK_RET(ctx, cond, ret, ...)                                    \
+    do {                                                                     \
+        if (!(cond)) {                                                       \
+            sp_misuse((ctx), __func__, __VA_ARGS__);                         \
+            return ret;                                                      \
+        }                                                                    \
+    } while (0)
+#define SP_CHECK(ctx, cond, ...) SP_CHECK_RET(ctx, cond, SPROUT_EMISUSE, __VA_ARGS__)
+/* pointer argument p must not be NULL */
+#define SP_CHECK_PTR_RET(ctx, p, ret) SP_CHECK_RET(ctx, (p) != NULL, ret, "%s is NULL", #p)
+#define SP_CHECK_PTR(ctx, p) SP_CHECK_PTR_RET(ctx, p, SPROUT_EMISUSE)
+/* index i of a `what` must be in [0, n) */
+#define SP_CHECK_INDEX_RET(ctx, i, n, what, ret)                             \
+    SP_CHECK_RET(ctx, (i) >= 0 && (i) < (n), ret, "%s %d out of range [0, %d)", what, (i), (n))
+#define SP_CHECK_INDEX(ctx, i, n, what) SP_CHECK_INDEX_RET(ctx, i, n, what, SPROUT_EMISUSE)
+/* records "fn: message" with SPROUT_EMISUSE; returns SPROUT_EMISUSE */
+int sp_misuse(sprout_ctx *ctx, const char *fn, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
 /* options (lib/options.c). Indices of the options the core reads. */
 enum {
     SP_OPT_DT, SP_OPT_STOP, SP_OPT_STEPS, SP_OPT_OUTPUT_EVERY, SP_OPT_POISSON,

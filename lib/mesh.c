@@ -175,6 +175,8 @@ void sprout_mesh_destroy(sprout_mesh **pm)
 
 void sprout_mesh_reset(sprout_mesh *m)
 {
+    if (!m)
+        return;
     memcpy(m->x, m->x0, (size_t)3 * m->nv * sizeof *m->x);
     memset(m->resid, 0, (size_t)9 * m->ne * sp_element_nqp(m->type) * sizeof *m->resid);
     free_outputs(m);
@@ -256,6 +258,16 @@ fail:
 int sprout_mesh_from_arrays(sprout_ctx *ctx, int type, int nv, const double *xyz, int ne,
                             const int *conn, sprout_mesh **out)
 {
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
+    SP_CHECK(ctx, type == SPROUT_T4 || type == SPROUT_P6,
+             "type %d is neither SPROUT_T4 (4) nor SPROUT_P6 (6)", type);
+    SP_CHECK(ctx, nv >= 0, "nv %d is negative", nv);
+    SP_CHECK(ctx, ne >= 0, "ne %d is negative", ne);
+    SP_CHECK(ctx, xyz || nv == 0, "xyz is NULL (nv %d)", nv);
+    SP_CHECK(ctx, conn || ne == 0, "conn is NULL (ne %d)", ne);
     *out = NULL;
     if (nv <= 0 || ne <= 0 || !xyz || !conn)
         return sp_error(ctx, SPROUT_EINVAL, "mesh_from_arrays: empty mesh");
@@ -273,26 +285,30 @@ int sprout_mesh_from_arrays(sprout_ctx *ctx, int type, int nv, const double *xyz
     return sp_mesh_create(ctx, type, nv, x, ne, c, out);
 }
 
-int sprout_mesh_type(const sprout_mesh *m) { return m->type; }
-int sprout_mesh_num_vertices(const sprout_mesh *m) { return m->nv; }
-int sprout_mesh_num_elements(const sprout_mesh *m) { return m->ne; }
-const double *sprout_mesh_positions(const sprout_mesh *m) { return m->x; }
-const double *sprout_mesh_initial_positions(const sprout_mesh *m) { return m->x0; }
-const int *sprout_mesh_elements(const sprout_mesh *m) { return m->conn; }
+int sprout_mesh_type(const sprout_mesh *m) { return m ? m->type : 0; }
+int sprout_mesh_num_vertices(const sprout_mesh *m) { return m ? m->nv : 0; }
+int sprout_mesh_num_elements(const sprout_mesh *m) { return m ? m->ne : 0; }
+const double *sprout_mesh_positions(const sprout_mesh *m) { return m ? m->x : NULL; }
+const double *sprout_mesh_initial_positions(const sprout_mesh *m) { return m ? m->x0 : NULL; }
+const int *sprout_mesh_elements(const sprout_mesh *m) { return m ? m->conn : NULL; }
 int sprout_mesh_vertex_on_surface(const sprout_mesh *m, int i)
 {
-    return i >= 0 && i < m->nv && m->on_surface[i];
+    return m && i >= 0 && i < m->nv && m->on_surface[i];
 }
-double sprout_mesh_time(const sprout_mesh *m) { return m->t; }
-int sprout_mesh_step_number(const sprout_mesh *m) { return m->step; }
+double sprout_mesh_time(const sprout_mesh *m) { return m ? m->t : NAN; }
+int sprout_mesh_step_number(const sprout_mesh *m) { return m ? m->step : -1; }
 
 double sprout_mesh_element_volume(const sprout_mesh *m, int e)
 {
+    if (!m || e < 0 || e >= m->ne)
+        return NAN;
     return sp_element_volume(m, e);
 }
 
 double sprout_mesh_element_quality(const sprout_mesh *m, int e)
 {
+    if (!m || e < 0 || e >= m->ne)
+        return NAN;
     if (m->type != SPROUT_T4)
         return sp_element_quality(m, e);
     const int *c = &m->conn[4 * e];
@@ -316,6 +332,13 @@ static void face_normal(const double *a, const double *b, const double *c, doubl
 
 void sprout_mesh_dihedral_range(const sprout_mesh *m, double *min_deg, double *max_deg)
 {
+    if (!m) {
+        if (min_deg)
+            *min_deg = NAN;
+        if (max_deg)
+            *max_deg = NAN;
+        return;
+    }
     double lo = 180, hi = 0;
     for (int e = 0; m->type == SPROUT_T4 && e < m->ne; e++) {
         const int *c = &m->conn[4 * e];
@@ -362,15 +385,20 @@ int sp_mesh_add_set(sprout_ctx *ctx, sprout_mesh *m, const char *name, int n, co
     return SPROUT_OK;
 }
 
-int sprout_mesh_num_sets(const sprout_mesh *m) { return m->nsets; }
+int sprout_mesh_num_sets(const sprout_mesh *m) { return m ? m->nsets : 0; }
 const char *sprout_mesh_set_name(const sprout_mesh *m, int s)
 {
-    return s >= 0 && s < m->nsets ? m->sets[s].name : NULL;
+    return m && s >= 0 && s < m->nsets ? m->sets[s].name : NULL;
 }
 
 int sprout_mesh_set_vertices(sprout_ctx *ctx, const sprout_mesh *m, const char *name, int *n,
                              const int **verts)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, name);
+    SP_CHECK_PTR(ctx, n);
+    SP_CHECK_PTR(ctx, verts);
     for (int i = 0; i < m->nsets; i++)
         if (strcmp(m->sets[i].name, name) == 0) {
             *n = m->sets[i].n;
@@ -421,15 +449,20 @@ int sp_mesh_add_element_set(sprout_ctx *ctx, sprout_mesh *m, const char *name, i
     return SPROUT_OK;
 }
 
-int sprout_mesh_num_element_sets(const sprout_mesh *m) { return m->nesets; }
+int sprout_mesh_num_element_sets(const sprout_mesh *m) { return m ? m->nesets : 0; }
 const char *sprout_mesh_element_set_name(const sprout_mesh *m, int s)
 {
-    return s >= 0 && s < m->nesets ? m->esets[s].name : NULL;
+    return m && s >= 0 && s < m->nesets ? m->esets[s].name : NULL;
 }
 
 int sprout_mesh_element_set(sprout_ctx *ctx, const sprout_mesh *m, const char *name, int *n,
                             const int **elems)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, name);
+    SP_CHECK_PTR(ctx, n);
+    SP_CHECK_PTR(ctx, elems);
     for (int i = 0; i < m->nesets; i++)
         if (strcmp(m->esets[i].name, name) == 0) {
             *n = m->esets[i].n;
@@ -444,6 +477,9 @@ int sprout_mesh_element_set(sprout_ctx *ctx, const sprout_mesh *m, const char *n
 
 int sprout_mesh_fix(sprout_ctx *ctx, sprout_mesh *m, int v, int mask)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_INDEX(ctx, v, m->nv, "vertex");
     if (v < 0 || v >= m->nv)
         return sp_error(ctx, SPROUT_EINVAL, "fix: vertex %d out of range (mesh has %d)", v, m->nv);
     if (mask < 0 || mask > 7)
@@ -460,6 +496,9 @@ int sprout_mesh_fix(sprout_ctx *ctx, sprout_mesh *m, int v, int mask)
 
 int sprout_mesh_set_element_young(sprout_ctx *ctx, sprout_mesh *m, int e, double E)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_INDEX(ctx, e, m->ne, "element");
     if (e < 0 || e >= m->ne)
         return sp_error(ctx, SPROUT_EINVAL, "element %d out of range (mesh has %d)", e, m->ne);
     if (!(E > 0) || !isfinite(E))
@@ -476,6 +515,8 @@ int sprout_mesh_set_element_young(sprout_ctx *ctx, sprout_mesh *m, int e, double
 
 const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which)
 {
+    if (!m)
+        return NULL;
     switch (which) {
     case SPROUT_OUT_SPECIFIED_GROWTH: return m->out_G;
     case SPROUT_OUT_RESULTANT_GROWTH: return m->out_growth;

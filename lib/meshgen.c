@@ -88,10 +88,12 @@ static void mg_orient(const double *x, int *t)
 int sprout_mesh_box(sprout_ctx *ctx, const double half[3], const int n[3],
                     sprout_mesh **out)
 {
-    if (!ctx) return SPROUT_EINVAL;
-    if (!out) return sp_error(ctx, SPROUT_EINVAL, "box: NULL output pointer");
-    *out = NULL;
-    if (!half || !n) return sp_error(ctx, SPROUT_EINVAL, "box: NULL half-extents or divisions");
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
+    SP_CHECK_PTR(ctx, half);
+    SP_CHECK_PTR(ctx, n);
     for (int a = 0; a < 3; a++) {
         if (!(half[a] > 0) || !isfinite(half[a]))
             return sp_error(ctx, SPROUT_EINVAL,
@@ -147,9 +149,10 @@ int sprout_mesh_box(sprout_ctx *ctx, const double half[3], const int n[3],
 
 int sprout_mesh_cube(sprout_ctx *ctx, double semidiameter, int divisions, sprout_mesh **out)
 {
-    if (!ctx) return SPROUT_EINVAL;
-    if (!out) return sp_error(ctx, SPROUT_EINVAL, "cube: NULL output pointer");
-    *out = NULL;
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
     if (!(semidiameter > 0) || !isfinite(semidiameter))
         return sp_error(ctx, SPROUT_EINVAL,
                         "cube: semidiameter must be positive and finite (got %g)", semidiameter);
@@ -476,9 +479,10 @@ static int mg_fits(int resolution)
 
 int sprout_mesh_sphere(sprout_ctx *ctx, double radius, int resolution, sprout_mesh **out)
 {
-    if (!ctx) return SPROUT_EINVAL;
-    if (!out) return sp_error(ctx, SPROUT_EINVAL, "sphere: NULL output pointer");
-    *out = NULL;
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
     if (!(radius > 0) || !isfinite(radius))
         return sp_error(ctx, SPROUT_EINVAL, "sphere: radius must be positive and finite (got %g)",
                         radius);

@@ -148,6 +148,9 @@ void sp_options_defaults(sp_options *o)
 
 int sprout_option_set(sprout_ctx *ctx, const char *name, const char *value)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, name);
+    SP_CHECK_PTR(ctx, value);
     int i = find(name);
     if (i < 0)
         return sp_error(ctx, SPROUT_EINVAL, "unknown option '%s'", name);
@@ -156,6 +159,8 @@ int sprout_option_set(sprout_ctx *ctx, const char *name, const char *value)
 
 int sprout_option_set_number(sprout_ctx *ctx, const char *name, double value)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, name);
     int i = find(name);
     if (i < 0)
         return sp_error(ctx, SPROUT_EINVAL, "unknown option '%s'", name);
@@ -167,12 +172,17 @@ int sprout_option_set_number(sprout_ctx *ctx, const char *name, double value)
 
 double sprout_option_number(const sprout_ctx *ctx, const char *name)
 {
+    if (!ctx || !name)
+        return NAN;
     int i = find(name);
     return i < 0 ? NAN : ctx->opt.v[i];
 }
 
 int sprout_option_get(const sprout_ctx *ctx, const char *name, char *buf, size_t len)
 {
+    /* const context: the code alone, no message */
+    if (!ctx || !name || !buf || len == 0)
+        return SPROUT_EMISUSE;
     int i = find(name);
     if (i < 0)
         return SPROUT_EINVAL;
@@ -192,6 +202,15 @@ int sprout_option_get(const sprout_ctx *ctx, const char *name, char *buf, size_t
 
 int sprout_option_info(int i, const char **name, const char **def, const char **help)
 {
+    if (i < 0) {
+        if (name)
+            *name = NULL;
+        if (def)
+            *def = NULL;
+        if (help)
+            *help = NULL;
+        return SPROUT_EMISUSE;
+    }
     if (i < 0 || i >= SP_OPT_COUNT)
         return 0;
     if (name)

@@ -617,8 +617,8 @@ int sprout_mesh_refine(sprout_ctx *ctx, sprout_mesh *m, int *nsplit)
 {
     if (nsplit)
         *nsplit = 0;
-    if (!m)
-        return sp_error(ctx, SPROUT_EINVAL, "refine: NULL mesh");
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
     if (m->type != SPROUT_T4)
         return sp_error(ctx, SPROUT_EINVAL,
                         "refine: only tetrahedral meshes can be refined (this one is P6)");

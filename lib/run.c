@@ -125,6 +125,10 @@ static void stats_line(run_state *rs, const sprout_mesh *m, const sprout_step_st
 int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                const char *outdir, const char *name, const char *stats_path)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, outdir);
+    SP_CHECK_PTR(ctx, name);
     run_state rs = {0};
     int rc = SPROUT_OK;
     char stats_tmp[1024];

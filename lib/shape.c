@@ -12,6 +12,9 @@
 
 int sprout_mesh_shape(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
+    SP_CHECK_PTR(ctx, m);
     memset(out, 0, sizeof *out);
     if (m->type != SPROUT_T4)
         return sp_error(ctx, SPROUT_EINVAL, "shape summary: only tetrahedral meshes so far");

@@ -336,6 +336,8 @@ static int step_retry(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn,
 
 int sprout_step(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud)
 {
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m); /* fn may be NULL: no interaction */
     double dt = SP_OPT(ctx, SP_OPT_DT), total = 0;
     if (!(dt > 0))
         return sp_error(ctx, SPROUT_EINVAL, "dt must be positive (got %g)", dt);

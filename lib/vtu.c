@@ -392,10 +392,9 @@ static void cell_order(const sprout_mesh *m, size_t e, int order[6])
 
 int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
 {
-    if (!ctx)
-        return SPROUT_EINVAL;
-    if (!m || !path)
-        return sp_error(ctx, SPROUT_EINVAL, "sprout_write_vtu: NULL argument");
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, path);
     afile a;
     double *work = calloc((size_t)(m->ne > 0 ? m->ne : 1), sizeof *work);
     if (!work)
@@ -414,13 +413,13 @@ int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
 int sprout_write_pvd(sprout_ctx *ctx, const char *path, int n, const double *times,
                      const char *const *files)
 {
-    if (!ctx)
-        return SPROUT_EINVAL;
-    if (!path || n < 0 || (n > 0 && (!times || !files)))
-        return sp_error(ctx, SPROUT_EINVAL, "sprout_write_pvd: bad argument");
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, path);
+    SP_CHECK(ctx, n >= 0, "n %d is negative", n);
+    SP_CHECK(ctx, times || n == 0, "times is NULL (n %d)", n);
+    SP_CHECK(ctx, files || n == 0, "files is NULL (n %d)", n);
     for (int i = 0; i < n; i++)
-        if (!files[i])
-            return sp_error(ctx, SPROUT_EINVAL, "sprout_write_pvd: file %d is NULL", i);
+        SP_CHECK(ctx, files[i], "files[%d] is NULL", i);
     afile a;
     int rc = afile_open(ctx, path, &a);
     if (rc)

@@ -9,6 +9,10 @@ foreach(src ${SPROUT_C_TESTS})
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
+# test_api_misuse reads the public header, to fail when a function declared
+# there has no misuse test
+target_compile_definitions(test_api_misuse PRIVATE
+  SPROUT_HEADER="${CMAKE_SOURCE_DIR}/include/sprout.h")
 
 # Every tests/lua/*.lua is run by the sprout executable as a test script.
 file(GLOB SPROUT_LUA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lua/*.lua)

@@ -287,13 +287,13 @@ static void test_bad_arguments(sprout_ctx *ctx)
     rc = sprout_mesh_box(ctx, badhalf, n, &m);
     expect_einval(ctx, rc, m, "box half {1,-1,1}");
     m = (sprout_mesh *)&m;
-    rc = sprout_mesh_box(ctx, NULL, n, &m);
-    expect_einval(ctx, rc, m, "box half NULL");
+    rc = sprout_mesh_box(ctx, NULL, n, &m); /* a NULL array is misuse, not a bad value */
+    CHECK(rc == SPROUT_EMISUSE && m == NULL);
     const int hugen[3] = {100000, 100000, 100000};
     m = (sprout_mesh *)&m;
     rc = sprout_mesh_box(ctx, half, hugen, &m);
     expect_einval(ctx, rc, m, "box 1e5^3 cells");
-    CHECK(sprout_mesh_sphere(ctx, 1.0, 4, NULL) == SPROUT_EINVAL);
+    CHECK(sprout_mesh_sphere(ctx, 1.0, 4, NULL) == SPROUT_EMISUSE);
     /* a good call after a failure works */
     CHECK_OK(ctx, sprout_mesh_sphere(ctx, 1.0, 2, &m));
     sprout_mesh_destroy(&m);

@@ -289,7 +289,7 @@ int main(void)
     CHECK(rc == SPROUT_EIO);
     CHECK(strstr(sprout_errmsg(ctx), "no_such_dir/run.pvd"));
     CHECK(!exists("no_such_dir/run.pvd.tmp"));
-    CHECK(sprout_write_pvd(ctx, "x.pvd", 2, NULL, files) == SPROUT_EINVAL);
+    CHECK(sprout_write_pvd(ctx, "x.pvd", 2, NULL, files) == SPROUT_EMISUSE);
     CHECK(!exists("x.pvd"));
 
     sprout_mesh_destroy(&m);
