@@ -545,6 +545,8 @@ static int boundary_faces(const sprout_mesh *m, bface **out)
 
 void sprout_render_opts_init(sprout_render_opts *o)
 {
+    if (!o)
+        return;
     memset(o, 0, sizeof *o);
     o->size = sizeof *o;
     o->width = 800;
@@ -915,10 +917,10 @@ done:
 int sprout_render_rgb(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render_opts *o,
                       unsigned char *rgb, double range[2])
 {
-    if (!ctx)
-        return SPROUT_EINVAL;
-    if (!rgb)
-        return sp_error(ctx, SPROUT_EINVAL, "render: NULL image buffer");
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, o);
+    SP_CHECK_PTR(ctx, rgb);
     char label[160];
     return render(ctx, m, o, rgb, range, label, sizeof label);
 }
@@ -991,10 +993,9 @@ static int write_png(FILE *f, const unsigned char *rgb, int w, int h, const char
 int sprout_write_png(sprout_ctx *ctx, const char *path, int width, int height,
                      const unsigned char *rgb, const char *comment)
 {
-    if (!ctx)
-        return SPROUT_EINVAL;
-    if (!path || !rgb)
-        return sp_error(ctx, SPROUT_EINVAL, "sprout_write_png: NULL argument");
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, path);
+    SP_CHECK_PTR(ctx, rgb);
     if (width < 1 || height < 1 || width > 65536 || height > 65536)
         return sp_error(ctx, SPROUT_EINVAL, "%s: size %d x %d out of range 1..65536", path, width,
                         height);
@@ -1038,10 +1039,10 @@ int sprout_write_png(sprout_ctx *ctx, const char *path, int width, int height,
 int sprout_render_png(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render_opts *o,
                       const char *path, double range[2])
 {
-    if (!ctx)
-        return SPROUT_EINVAL;
-    if (!path || !o)
-        return sp_error(ctx, SPROUT_EINVAL, "sprout_render_png: NULL argument");
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, o);
+    SP_CHECK_PTR(ctx, path);
     if (o->size != sizeof *o || o->width < 16 || o->width > 8192 || o->height < 16 ||
         o->height > 8192)
         return check_opts(ctx, m, o);

@@ -241,11 +241,10 @@ typedef struct pending {
 
 int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
 {
-    if (!ctx)
-        return SPROUT_EINVAL;
-    if (!path || !out)
-        return sp_error(ctx, SPROUT_EINVAL, "sprout_read_vtu: NULL argument");
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
     *out = NULL;
+    SP_CHECK_PTR(ctx, path);
     char *text = slurp(ctx, path);
     if (!text)
         return ctx->errcode;

@@ -612,6 +612,56 @@ static void t_run(void)
     CHECK(sprout_mesh_step_number(mesh) == 0);
 }
 
+/* --------------------------------------------------------------- pictures */
+
+static void t_render_opts_init(void) { sprout_render_opts_init(NULL); /* a no-op */ }
+
+static void t_render_rgb(void)
+{
+    const char *F = "sprout_render_rgb";
+    sprout_render_opts o;
+    sprout_render_opts_init(&o);
+    o.width = o.height = 16;
+    unsigned char rgb[3 * 16 * 16];
+    MISUSE_NOCTX(sprout_render_rgb(NULL, mesh, &o, rgb, NULL));
+    MISUSE(F, "m", sprout_render_rgb(ctx, NULL, &o, rgb, NULL));
+    MISUSE(F, "o", sprout_render_rgb(ctx, mesh, NULL, rgb, NULL));
+    MISUSE(F, "rgb", sprout_render_rgb(ctx, mesh, &o, NULL, NULL));
+}
+
+static void t_render_png(void)
+{
+    const char *F = "sprout_render_png", *p = fresh("misuse.png");
+    sprout_render_opts o;
+    sprout_render_opts_init(&o);
+    MISUSE_NOCTX(sprout_render_png(NULL, mesh, &o, p, NULL));
+    MISUSE(F, "m", sprout_render_png(ctx, NULL, &o, p, NULL));
+    MISUSE(F, "o", sprout_render_png(ctx, mesh, NULL, p, NULL));
+    MISUSE(F, "path", sprout_render_png(ctx, mesh, &o, NULL, NULL));
+    CHECK(!exists(p));
+}
+
+static void t_write_png(void)
+{
+    const char *F = "sprout_write_png", *p = fresh("misuse2.png");
+    unsigned char rgb[3] = {0, 0, 0};
+    MISUSE_NOCTX(sprout_write_png(NULL, p, 1, 1, rgb, NULL));
+    MISUSE(F, "path", sprout_write_png(ctx, NULL, 1, 1, rgb, NULL));
+    MISUSE(F, "rgb", sprout_write_png(ctx, p, 1, 1, NULL, NULL));
+    CHECK(!exists(p));
+}
+
+static void t_read_vtu(void)
+{
+    const char *F = "sprout_read_vtu";
+    sprout_mesh *m = POISON;
+    MISUSE_NOCTX(sprout_read_vtu(NULL, "x.vtu", &m));
+    MISUSE(F, "out", sprout_read_vtu(ctx, "x.vtu", NULL));
+    m = POISON;
+    MISUSE(F, "path", sprout_read_vtu(ctx, NULL, &m));
+    CHECK(m == NULL);
+}
+
 /* ------------------------------------------------------------- coverage */
 
 static const struct {
@@ -634,6 +684,7 @@ static const struct {
     T(field_diffusion), T(field_decay), T(field_production), T(field_clamp),
     T(field_clamps), T(mesh_output), T(step), T(mesh_shape), T(mesh_refine),
     T(mesh_elide), T(write_vtu), T(write_msh), T(write_pvd), T(run),
+    T(render_opts_init), T(render_rgb), T(render_png), T(write_png), T(read_vtu),
 #undef T
 };
 enum { NCOVERED = sizeof COVERED / sizeof COVERED[0] };
