@@ -31,7 +31,28 @@ if(SPROUT_NATIVE)
 endif()
 
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
+# Lua 5.4: the system's (pkg-config lua5.4), or the sources vendored in
+# third_party/lua-5.4.4 when there is none or when asked for
+# (-DSPROUT_BUNDLED_LUA=ON), so that a host with nothing but a C compiler,
+# CHOLMOD and a BLAS can build sprout.
+option(SPROUT_BUNDLED_LUA "Build Lua from third_party/ instead of using the system's" OFF)
+if(NOT SPROUT_BUNDLED_LUA)
+  pkg_check_modules(LUA IMPORTED_TARGET lua5.4)
+  if(NOT LUA_FOUND)
+    message(STATUS "no system Lua 5.4 (pkg-config lua5.4): building third_party/lua-5.4.4")
+  endif()
+endif()
+if(SPROUT_BUNDLED_LUA OR NOT LUA_FOUND)
+  file(GLOB SPROUT_LUA_SOURCES ${PROJECT_SOURCE_DIR}/third_party/lua-5.4.4/src/*.c)
+  add_library(sprout_bundled_lua STATIC ${SPROUT_LUA_SOURCES})
+  target_include_directories(sprout_bundled_lua SYSTEM PUBLIC ${PROJECT_SOURCE_DIR}/third_party/lua-5.4.4/src)
+  target_compile_definitions(sprout_bundled_lua PUBLIC LUA_USE_LINUX)
+  target_compile_options(sprout_bundled_lua PRIVATE -w)
+  target_link_libraries(sprout_bundled_lua PUBLIC m ${CMAKE_DL_LIBS})
+  set(SPROUT_LUA sprout_bundled_lua)
+else()
+  set(SPROUT_LUA PkgConfig::LUA)
+endif()
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 # pictures (lib/render.c): PNG encoding
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)

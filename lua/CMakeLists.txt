@@ -16,7 +16,10 @@ add_custom_command(OUTPUT ${PLOT_C}
 
 add_library(sprout_lua_obj OBJECT lua_sprout.c lua_render.c ${PRELUDE_C} ${PLOT_C})
 target_include_directories(sprout_lua_obj PRIVATE ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(sprout_lua_obj PRIVATE PkgConfig::LUA)
+# (the Lua headers only: a module takes Lua's symbols from the interpreter
+# that loads it)
+target_include_directories(sprout_lua_obj PRIVATE $<TARGET_PROPERTY:${SPROUT_LUA},INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(sprout_lua_obj PRIVATE $<TARGET_PROPERTY:${SPROUT_LUA},INTERFACE_COMPILE_DEFINITIONS>)
 
 # require "sprout" from a stock lua5.4: LUA_CPATH="build/lua/?.so" in the
 # build tree; installed into lib/lua/5.4, where lua5.4 looks for the
@@ -34,6 +37,6 @@ target_link_options(sprout_lua PRIVATE
 # the sprout executable, at build/sprout
 add_executable(sprout_cli cli.c cli_render.c $<TARGET_OBJECTS:sprout_lua_obj>)
 target_include_directories(sprout_cli PRIVATE ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(sprout_cli PRIVATE sprout_static PkgConfig::LUA)
+target_link_libraries(sprout_cli PRIVATE sprout_static ${SPROUT_LUA})
 set_target_properties(sprout_cli PROPERTIES OUTPUT_NAME sprout
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -44,3 +44,8 @@ set_tests_properties(thread_determinism PROPERTIES TIMEOUT 600 LABELS heavy)
 add_test(NAME examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples.sh
          ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/examples)
 set_tests_properties(examples PROPERTIES TIMEOUT 600 LABELS heavy)
+
+# A build with the vendored Lua (third_party/lua-5.4.4), ignoring the system's.
+add_test(NAME bundled_lua COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bundled_lua.sh
+         ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/bundled_lua)
+set_tests_properties(bundled_lua PROPERTIES TIMEOUT 900 LABELS heavy)
