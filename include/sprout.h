@@ -37,6 +37,8 @@ extern "C" {
 #endif
 
 #define SPROUT_VERSION "0.1.0"
+/* major * 10000 + minor * 100 + patch */
+#define SPROUT_VERSION_NUMBER 100
 
 /* Status codes. */
 enum {
@@ -82,6 +84,11 @@ void sprout_ctx_destroy(sprout_ctx **ctx);
  * such call in the process returns. A host's own OpenBLAS calls made
  * meanwhile from other threads run on one thread. */
 int sprout_threads(void);
+
+/* The library's version at run time (SPROUT_VERSION of the build), and as
+ * a number (SPROUT_VERSION_NUMBER), for hosts that check what they loaded. */
+const char *sprout_version(void);
+int sprout_version_number(void);
 
 /* The message of the last failed call on this context ("" if none);
  * NULL ctx: "no context". */
@@ -317,7 +324,12 @@ typedef struct sprout_step_stats {
  * retry_halvings > 0 (recursively, up to that many halvings). */
 int sprout_step(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud);
 /* NULL out: a no-op; NULL ctx: *out all zero. */
-void sprout_last_stats(const sprout_ctx *ctx, sprout_step_stats *out);
+/* The struct may gain fields at its end in later versions: the library
+ * fills only the first `size` bytes (the caller's sizeof), so a binary
+ * built against an older header keeps working. Call it as
+ * sprout_last_stats(ctx, &stats). */
+void sprout_last_stats_sized(const sprout_ctx *ctx, sprout_step_stats *out, size_t size);
+#define sprout_last_stats(ctx, out) sprout_last_stats_sized((ctx), (out), sizeof *(out))
 
 /* Shape summary: volume, surface area, centroid and the principal axes and
  * extents (max minus min of the projection of vertices on each axis) of the
@@ -328,7 +340,9 @@ typedef struct sprout_shape {
     double axes[3][3];   /* axes[k] is a unit vector */
     double extent[3];    /* extent[0] >= extent[1] >= extent[2] */
 } sprout_shape;
-int sprout_mesh_shape(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out);
+/* Sized like sprout_last_stats: call it as sprout_mesh_shape(ctx, m, &shape). */
+int sprout_mesh_shape_sized(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out, size_t size);
+#define sprout_mesh_shape(ctx, m, out) sprout_mesh_shape_sized((ctx), (m), (out), sizeof *(out))
 
 /* ------------------------------------------------------------ refinement
  * FORMULATION 2.9. Run by sprout_step after the move when options `refine`

@@ -108,8 +108,13 @@ double sp_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-void sprout_last_stats(const sprout_ctx *ctx, sprout_step_stats *out)
+void sprout_last_stats_sized(const sprout_ctx *ctx, sprout_step_stats *out, size_t size)
 {
-    if (out)
-        *out = ctx ? ctx->stats : (sprout_step_stats){0};
+    if (!out)
+        return;
+    sprout_step_stats s = ctx ? ctx->stats : (sprout_step_stats){0};
+    memcpy(out, &s, size < sizeof s ? size : sizeof s);
 }
+
+const char *sprout_version(void) { return SPROUT_VERSION; }
+int sprout_version_number(void) { return SPROUT_VERSION_NUMBER; }

@@ -10,11 +10,8 @@
 #include "internal.h"
 #include "linalg3.h"
 
-int sprout_mesh_shape(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out)
+static int shape(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out)
 {
-    SP_CHECK_CTX(ctx);
-    SP_CHECK_PTR(ctx, out);
-    SP_CHECK_PTR(ctx, m);
     memset(out, 0, sizeof *out);
     if (m->type != SPROUT_T4)
         return sp_error(ctx, SPROUT_EINVAL, "shape summary: only tetrahedral meshes so far");
@@ -90,4 +87,18 @@ int sprout_mesh_shape(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out)
             out->axes[k][j] = Q[3 * j + order[k]];
     }
     return SPROUT_OK;
+}
+
+/* size: the caller's sizeof(sprout_shape); a binary built against an older,
+ * shorter struct gets its fields and nothing past them */
+int sprout_mesh_shape_sized(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out, size_t size)
+{
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK(ctx, size > 0, "size is 0");
+    sprout_shape sh;
+    int rc = shape(ctx, m, &sh);
+    memcpy(out, &sh, size < sizeof sh ? size : sizeof sh);
+    return rc;
 }

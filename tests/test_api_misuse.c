@@ -132,13 +132,16 @@ static void t_interrupt(void)
     CHECK_OK(ctx, sprout_step(ctx, mesh, NULL, NULL));
 }
 
-static void t_last_stats(void)
+static void abi_sizes(void);
+
+static void t_last_stats_sized(void)
 {
     sprout_step_stats st;
     memset(&st, 0xff, sizeof st);
     sprout_last_stats(NULL, &st); /* neutral: all zero */
     CHECK(st.vertices == 0 && st.elements == 0 && st.t_total == 0 && st.iterations == 0);
     sprout_last_stats(ctx, NULL); /* a no-op */
+    abi_sizes();
 }
 
 /* ---------------------------------------------------------------- options */
@@ -527,10 +530,10 @@ static void t_step(void)
     CHECK(sprout_mesh_step_number(mesh) == 0);
 }
 
-static void t_mesh_shape(void)
+static void t_mesh_shape_sized(void)
 {
     sprout_shape sh;
-    const char *F = "sprout_mesh_shape";
+    const char *F = "sprout_mesh_shape_sized";
     MISUSE_NOCTX(sprout_mesh_shape(NULL, mesh, &sh));
     MISUSE(F, "m", sprout_mesh_shape(ctx, NULL, &sh));
     MISUSE(F, "out", sprout_mesh_shape(ctx, mesh, NULL));
@@ -612,6 +615,33 @@ static void t_run(void)
     CHECK(sprout_mesh_step_number(mesh) == 0);
 }
 
+/* ----------------------------------------------------- version, ABI sizes */
+
+static void t_version(void) { CHECK(strcmp(sprout_version(), SPROUT_VERSION) == 0); }
+static void t_version_number(void) { CHECK(sprout_version_number() == SPROUT_VERSION_NUMBER); }
+
+/* an older, shorter struct gets its own fields and nothing past them */
+static void abi_sizes(void)
+{
+    CHECK_OK(ctx, sprout_step(ctx, mesh, NULL, NULL));
+    unsigned char buf[sizeof(sprout_step_stats) + 8];
+    memset(buf, 0xAB, sizeof buf);
+    size_t part = offsetof(sprout_step_stats, residual);
+    sprout_last_stats_sized(ctx, (sprout_step_stats *)buf, part);
+    for (size_t i = part; i < sizeof buf; i++)
+        CHECK_MSG(buf[i] == 0xAB, "sprout_last_stats_sized wrote byte %zu past size %zu", i, part);
+    sprout_step_stats full;
+    sprout_last_stats(ctx, &full);
+    CHECK(memcmp(buf, &full, part) == 0 && full.vertices == NV);
+    unsigned char sb[sizeof(sprout_shape) + 8];
+    memset(sb, 0xAB, sizeof sb);
+    part = offsetof(sprout_shape, centroid);
+    CHECK_OK(ctx, sprout_mesh_shape_sized(ctx, mesh, (sprout_shape *)sb, part));
+    for (size_t i = part; i < sizeof sb; i++)
+        CHECK_MSG(sb[i] == 0xAB, "sprout_mesh_shape_sized wrote byte %zu past size %zu", i, part);
+    CHECK(((sprout_shape *)sb)->volume > 0);
+}
+
 /* --------------------------------------------------------------- pictures */
 
 static void t_render_opts_init(void) { sprout_render_opts_init(NULL); /* a no-op */ }
@@ -670,7 +700,7 @@ static const struct {
 } COVERED[] = {
 #define T(fn) {"sprout_" #fn, t_##fn}
     T(ctx_create), T(ctx_destroy), T(threads), T(errmsg), T(errcode), T(set_error),
-    T(set_log), T(interrupt), T(last_stats),
+    T(set_log), T(interrupt), T(last_stats_sized),
     T(option_set), T(option_set_number), T(option_number), T(option_get), T(option_info),
     T(mesh_cube), T(mesh_box), T(mesh_sphere), T(mesh_from_arrays), T(mesh_read_msh),
     T(mesh_destroy), T(mesh_reset), T(mesh_type), T(mesh_num_vertices),
@@ -682,9 +712,9 @@ static const struct {
     T(field_count), T(field_name), T(field_find), T(field_add), T(field_read),
     T(field_write), T(field_was_set), T(field_set_diffusion), T(field_set_decay),
     T(field_diffusion), T(field_decay), T(field_production), T(field_clamp),
-    T(field_clamps), T(mesh_output), T(step), T(mesh_shape), T(mesh_refine),
+    T(field_clamps), T(mesh_output), T(step), T(mesh_shape_sized), T(mesh_refine),
     T(mesh_elide), T(write_vtu), T(write_msh), T(write_pvd), T(run),
-    T(render_opts_init), T(render_rgb), T(render_png), T(write_png), T(read_vtu),
+    T(version), T(version_number), T(render_opts_init), T(render_rgb), T(render_png), T(write_png), T(read_vtu),
 #undef T
 };
 enum { NCOVERED = sizeof COVERED / sizeof COVERED[0] };
@@ -721,6 +751,22 @@ static int header_functions(char names[][64], int cap)
     for (char *p = text; (p = strstr(p, "//"));) {
         while (*p && *p != '\n')
             *p++ = ' ';
+    }
+    /* blank preprocessor lines (function-like macros such as
+     * sprout_last_stats are spellings of the _sized functions) */
+    for (char *p = text; *p;) {
+        char *line = p;
+        while (*line == ' ' || *line == '\t')
+            line++;
+        char *eol = strchr(p, '\n');
+        if (!eol)
+            eol = text + len;
+        if (*line == '#') {
+            while (eol > p && eol[-1] == '\\' && *eol) /* continued lines */
+                eol = strchr(eol + 1, '\n') ? strchr(eol + 1, '\n') : text + len;
+            memset(p, ' ', (size_t)(eol - p));
+        }
+        p = *eol ? eol + 1 : eol;
     }
     int n = 0;
     for (char *p = text; (p = strstr(p, "sprout_"));) {
