@@ -3,7 +3,8 @@
  * (as lua.c is of the Lua API).
  *
  *   sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] [--stats FILE.json]
- *   sprout script FILE.lua [ARGS...]   run a Lua script with `sprout` loaded
+ *              [--trusted]             run a model, sandboxed unless --trusted
+ *   sprout script FILE.lua [ARGS...]   run a (trusted) Lua script with `sprout` loaded
  *   sprout options                     list the options, defaults and help
  *   sprout [repl]                      interactive Lua with `sprout` loaded
  */
@@ -19,8 +20,24 @@
 #include "sprout.h"
 
 int luaopen_sprout(lua_State *L);
-/* lua_sprout.c: the binding's message handler (error + traceback) */
+/* lua_sprout.c: the binding's message handler (error + traceback), and
+ * its handling of SIGINT and SIGTERM */
 int sprout_lua_traceback(lua_State *L);
+void sprout_lua_catch_signals(lua_State *L);
+int sprout_lua_caught_signal(void);
+
+/* Leave as a caught signal asks: killed by it, once everything is closed,
+ * so that a shell loop around `sprout run` stops too (status 128 + n). */
+static int finish(int rc)
+{
+    int sig = sprout_lua_caught_signal();
+    if (sig) {
+        fflush(NULL);
+        signal(sig, SIG_DFL);
+        raise(sig);
+    }
+    return rc;
+}
 
 /* Call the function on top of the stack (with nargs below it) under a
  * traceback; print the error and return 1 on failure. */
@@ -56,7 +73,7 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] "
-            "[--stats FILE.json]\n"
+            "[--stats FILE.json] [--trusted]\n"
             "       sprout script FILE.lua [ARGS...]\n"
             "       sprout options\n"
             "       sprout [repl]\n");
@@ -71,9 +88,13 @@ static int cmd_run(int argc, char **argv)
     lua_remove(L, -2);
     lua_newtable(L); /* args */
     lua_newtable(L); /* args.set */
-    int nset = 0;
+    int nset = 0, trusted = 0;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
+        if (!strcmp(a, "--trusted")) {
+            trusted = 1;
+            continue;
+        }
         if ((!strcmp(a, "-o") || !strcmp(a, "--steps") || !strcmp(a, "--set") ||
              !strcmp(a, "--stats")) && i + 1 >= argc) {
             fprintf(stderr, "sprout run: %s needs a value\n", a);
@@ -120,6 +141,8 @@ static int cmd_run(int argc, char **argv)
         return 2;
     }
     lua_setfield(L, -2, "set");
+    lua_pushboolean(L, trusted);
+    lua_setfield(L, -2, "trusted");
     if (outdir) {
         lua_pushstring(L, outdir);
         lua_setfield(L, -2, "outdir");
@@ -141,9 +164,10 @@ static int cmd_run(int argc, char **argv)
     }
     lua_pushstring(L, model);
     lua_insert(L, -2);
+    sprout_lua_catch_signals(L);
     int rc = docall(L, 2, 0);
     lua_close(L);
-    return rc;
+    return finish(rc);
 }
 
 static int cmd_script(int argc, char **argv)
@@ -166,16 +190,28 @@ static int cmd_script(int argc, char **argv)
     }
     for (int i = 1; i < argc; i++)
         lua_pushstring(L, argv[i]);
+    sprout_lua_catch_signals(L);
     int rc = docall(L, argc - 1, 0);
     lua_close(L);
-    return rc;
+    return finish(rc);
 }
 
+/* The engine's options and the binding's (the Lua limits), as
+ * sprout.option_help() lists them */
 static int cmd_options(void)
 {
-    const char *name, *def, *help;
-    for (int i = 0; sprout_option_info(i, &name, &def, &help); i++)
-        printf("%-16s %-12s %s\n", name, def, help);
+    lua_State *L = new_state();
+    lua_getglobal(L, "sprout");
+    lua_getfield(L, -1, "option_help");
+    lua_call(L, 0, 1);
+    for (lua_Integer i = 1; lua_geti(L, -1, i) == LUA_TTABLE; i++) {
+        lua_getfield(L, -1, "name");
+        lua_getfield(L, -2, "default");
+        lua_getfield(L, -3, "help");
+        printf("%-22s %-12s %s\n", lua_tostring(L, -3), lua_tostring(L, -2), lua_tostring(L, -1));
+        lua_pop(L, 4);
+    }
+    lua_close(L);
     return 0;
 }
 

@@ -4,21 +4,31 @@
  * parameters, never matrices or the factor.
  *
  * Discipline (after liolib.c and mpv's player/lua.c):
- *  - named metatables and luaL_checkudata;
+ *  - every userdata of this file opens with a pointer to its type's tag, a
+ *    static object here, and is recognised by that tag and its block size,
+ *    never by its metatable alone: a script given the debug library can swap
+ *    metatables, but cannot write those bytes into a block;
  *  - a Lua error never longjmps across core frames: arguments are checked
  *    before the core is called, and errors are raised after it returns;
  *  - core -> Lua calls (the interaction function) go through lua_pcall with
- *    a traceback, and the message reaches the user with file:line.
+ *    a traceback, and the message reaches the user with file:line;
+ *  - those calls are limited (instructions per call, memory of the state)
+ *    and interruptible (SIGINT, SIGTERM) through one debug hook.
  * Indices are 1-based here, 0-based in C.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
-#include <sys/resource.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <lauxlib.h>
 #include <lua.h>
@@ -30,30 +40,94 @@
 #define MESH_MT "sprout.mesh"
 #define VIEW_MT "sprout.view"
 #define CTX_KEY "sprout.ctx.instance"
+#define SANDBOX_KEY "sprout.sandbox.module"
+
+typedef struct udtag {
+    const char *name;
+} udtag;
+static const udtag CTX_TAG = {"sprout context"}, MESH_TAG = {"sprout.mesh"},
+                   VIEW_TAG = {"sprout.view"};
+
+/* The Lua state's allocator, wrapped to count its bytes against a limit
+ * (option lua_memory_mib). Allocated outside the state: it must outlive
+ * every block the state frees. */
+typedef struct lalloc {
+    lua_Alloc orig;
+    void *orig_ud;
+    size_t used, limit; /* bytes; limit 0: none */
+    int hit;            /* an allocation was refused for the limit */
+} lalloc;
 
 typedef struct lctx {
+    const udtag *tag;
     sprout_ctx *ctx;
+    int running;             /* a core step or run is calling back into Lua */
+    lua_Integer instr_limit; /* option lua_instruction_limit (0: none) */
+    double memory_mib;       /* option lua_memory_mib (0: none) */
+    lalloc *alloc;
+    int limited;             /* depth of limited calls in progress */
+    lua_Integer remaining;   /* instructions left to the outermost one */
+    int period, exceeded, interrupted;
+    char *outdir;            /* the run's output directory (open_output) */
 } lctx;
 
 typedef struct lmesh {
+    const udtag *tag;
     sprout_mesh *m;
+    int busy;     /* a step or run of this mesh is in progress */
+    int confined; /* made by a sandboxed model: writes only in the output directory */
 } lmesh;
 
 enum { VIEW_FIELD, VIEW_X, VIEW_X0, VIEW_PROD };
 typedef struct lview {
-    sprout_mesh *m; /* kept alive by the view's user value (the mesh) */
+    const udtag *tag;
+    lmesh *owner; /* kept alive by the view's user value (the mesh) */
     int kind, field, axis;
 } lview;
 
+/* The userdata at index i if it is one of ours of that type, else NULL. */
+static void *test_ud(lua_State *L, int i, const udtag *tag, size_t size)
+{
+    if (lua_type(L, i) != LUA_TUSERDATA || lua_rawlen(L, i) != size)
+        return NULL;
+    void *p = lua_touserdata(L, i);
+    return *(const udtag *const *)p == tag ? p : NULL;
+}
+
+/* What the value at i is, for messages: our tag's name, else its basic
+ * type (never its metatable's __name, which a script can set). */
+static const char *ud_kind(lua_State *L, int i)
+{
+    if (test_ud(L, i, &MESH_TAG, sizeof(lmesh)))
+        return MESH_TAG.name;
+    if (test_ud(L, i, &VIEW_TAG, sizeof(lview)))
+        return VIEW_TAG.name;
+    if (test_ud(L, i, &CTX_TAG, sizeof(lctx)))
+        return CTX_TAG.name;
+    return luaL_typename(L, i);
+}
+
+static void *check_ud(lua_State *L, int i, const udtag *tag, size_t size)
+{
+    void *p = test_ud(L, i, tag, size);
+    if (!p)
+        luaL_argerror(L, i, lua_pushfstring(L, "%s expected, got %s", tag->name, ud_kind(L, i)));
+    return p;
+}
+
 /* ------------------------------------------------------------ context */
 
-static sprout_ctx *get_ctx(lua_State *L)
+static lctx *get_lctx(lua_State *L)
 {
     lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY); /* +1 ctx */
-    lctx *c = luaL_checkudata(L, -1, CTX_MT);
+    lctx *c = test_ud(L, -1, &CTX_TAG, sizeof(lctx));
     lua_pop(L, 1);
-    return c->ctx;
+    if (!c || !c->ctx)
+        luaL_error(L, "the sprout context of this Lua state is gone");
+    return c;
 }
+
+static sprout_ctx *get_ctx(lua_State *L) { return get_lctx(L)->ctx; }
 
 /* Raise the context's error as a Lua error (after the core call returned),
  * prefixed with the calling script's file:line. */
@@ -70,10 +144,41 @@ static int raise_ctx_plain(lua_State *L, sprout_ctx *ctx)
     return lua_error(L);
 }
 
+static void *limited_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
+{
+    lalloc *a = ud;
+    size_t old = ptr ? osize : 0; /* with no block, osize is a type code */
+    if (nsize > old && a->limit && a->used - old + nsize > a->limit) {
+        a->hit = 1;
+        return NULL; /* Lua collects and retries, then raises LUA_ERRMEM */
+    }
+    void *p = a->orig(a->orig_ud, ptr, osize, nsize);
+    if (p || nsize == 0)
+        a->used = a->used - old + nsize;
+    return p;
+}
+
+static void set_memory_limit(lctx *c)
+{
+    if (c->alloc)
+        c->alloc->limit = (size_t)(c->memory_mib * 1048576.0);
+}
+
 static int ctx_gc(lua_State *L)
 {
-    lctx *c = luaL_checkudata(L, 1, CTX_MT);
+    lctx *c = test_ud(L, 1, &CTX_TAG, sizeof(lctx));
+    if (!c)
+        return 0;
+    if (c->running)
+        return luaL_error(L, "the sprout context is in use by a running step");
     sprout_ctx_destroy(&c->ctx); /* idempotent: NULLs the pointer */
+    free(c->outdir);
+    c->outdir = NULL;
+    if (c->alloc) { /* the state frees its remaining blocks through the original */
+        lua_setallocf(L, c->alloc->orig, c->alloc->orig_ud);
+        free(c->alloc);
+        c->alloc = NULL;
+    }
     return 0;
 }
 
@@ -89,18 +194,32 @@ static void log_to_stdout(void *ud, const char *msg)
 
 static lmesh *check_mesh(lua_State *L, int i)
 {
-    lmesh *lm = luaL_checkudata(L, i, MESH_MT);
+    lmesh *lm = check_ud(L, i, &MESH_TAG, sizeof(lmesh));
     if (!lm->m)
         luaL_error(L, "mesh has been destroyed");
     return lm;
 }
 
+/* The mesh at i, which must not be in a step or run: for what would
+ * free or resize what that step is using. */
+static lmesh *check_idle_mesh(lua_State *L, int i, const char *what)
+{
+    lmesh *lm = check_mesh(L, i);
+    if (lm->busy)
+        luaL_error(L, "%s: the mesh is in a step (this is its interaction function)", what);
+    return lm;
+}
+
 /* Push a new mesh userdata, created "closed" (NULL) before the resource
- * exists so that a failure in between leaks nothing. */
+ * exists so that a failure in between leaks nothing. Upvalue 1 of the
+ * constructors says whether they are a sandboxed model's. */
 static lmesh *push_mesh(lua_State *L)
 {
     lmesh *lm = lua_newuserdatauv(L, sizeof *lm, 1);
+    lm->tag = &MESH_TAG;
     lm->m = NULL;
+    lm->busy = 0;
+    lm->confined = lua_toboolean(L, lua_upvalueindex(1));
     luaL_setmetatable(L, MESH_MT);
     lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY); /* keep the context alive */
     lua_setiuservalue(L, -2, 1);
@@ -109,9 +228,33 @@ static lmesh *push_mesh(lua_State *L)
 
 static int mesh_gc(lua_State *L)
 {
-    lmesh *lm = luaL_checkudata(L, 1, MESH_MT);
+    lmesh *lm = test_ud(L, 1, &MESH_TAG, sizeof(lmesh));
+    if (!lm) /* a script may have put this on another userdata */
+        return luaL_argerror(L, 1, lua_pushfstring(L, "sprout.mesh expected, got %s", ud_kind(L, 1)));
+    if (lm->busy)
+        return luaL_error(L, "cannot destroy a mesh that is in a step");
     sprout_mesh_destroy(&lm->m);
     return 0;
+}
+
+/* An integer option of a constructor table, checked whole and in range. */
+static int opt_int(lua_State *L, int t, const char *key, int def, int lo, int hi)
+{
+    lua_getfield(L, t, key);
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        return def;
+    }
+    int isint;
+    lua_Integer v = lua_tointegerx(L, -1, &isint);
+    if (!isint || lua_type(L, -1) != LUA_TNUMBER)
+        luaL_error(L, "'%s' must be an integer, got %s", key,
+                   lua_type(L, -1) == LUA_TNUMBER ? lua_pushfstring(L, "%f", lua_tonumber(L, -1))
+                                                   : luaL_typename(L, -1));
+    if (v < lo || v > hi)
+        luaL_error(L, "'%s' = %I out of range %d..%d", key, v, lo, hi);
+    lua_pop(L, 1);
+    return (int)v;
 }
 
 static double opt_number(lua_State *L, int t, const char *key, double def)
@@ -126,10 +269,10 @@ static int l_sphere(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
     double r = opt_number(L, 1, "radius", 1.0);
-    lua_Integer res = (lua_Integer)opt_number(L, 1, "resolution", 8);
+    int res = opt_int(L, 1, "resolution", 8, INT_MIN, INT_MAX);
     sprout_ctx *ctx = get_ctx(L);
     lmesh *lm = push_mesh(L);
-    if (sprout_mesh_sphere(ctx, r, (int)res, &lm->m))
+    if (sprout_mesh_sphere(ctx, r, res, &lm->m))
         return raise_ctx(L, ctx);
     return 1;
 }
@@ -138,10 +281,10 @@ static int l_cube(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
     double a = opt_number(L, 1, "semidiameter", 1.0);
-    lua_Integer n = (lua_Integer)opt_number(L, 1, "divisions", 8);
+    int n = opt_int(L, 1, "divisions", 8, INT_MIN, INT_MAX);
     sprout_ctx *ctx = get_ctx(L);
     lmesh *lm = push_mesh(L);
-    if (sprout_mesh_cube(ctx, a, (int)n, &lm->m))
+    if (sprout_mesh_cube(ctx, a, n, &lm->m))
         return raise_ctx(L, ctx);
     return 1;
 }
@@ -170,8 +313,11 @@ static int l_box(lua_State *L)
     int n[3];
     read_triple(L, 1, "half", half, 1.0);
     read_triple(L, 1, "divisions", nd, 8);
-    for (int k = 0; k < 3; k++)
+    for (int k = 0; k < 3; k++) {
+        if (nd[k] != floor(nd[k]) || !(fabs(nd[k]) <= INT_MAX))
+            return luaL_error(L, "box: divisions[%d] = %f is not an integer", k + 1, nd[k]);
         n[k] = (int)nd[k];
+    }
     sprout_ctx *ctx = get_ctx(L);
     lmesh *lm = push_mesh(L);
     if (sprout_mesh_box(ctx, half, n, &lm->m))
@@ -195,8 +341,11 @@ static int l_from_arrays(lua_State *L)
     luaL_checktype(L, 1, LUA_TTABLE);
     luaL_checktype(L, 2, LUA_TTABLE);
     lua_Integer nx = luaL_len(L, 1), nc = luaL_len(L, 2);
-    if (nx % 3 || nc % 4 || nx == 0 || nc == 0)
+    if (nx % 3 || nc % 4 || nx <= 0 || nc <= 0)
         return luaL_error(L, "mesh_from_arrays: need 3 coordinates per vertex, 4 vertices per tet");
+    if (nx / 3 > INT_MAX || nc / 4 > INT_MAX) /* a __len can claim anything */
+        return luaL_error(L, "mesh_from_arrays: %I coordinates, %I vertex numbers: more than %d vertices or elements",
+                          nx, nc, INT_MAX);
     double *x = lua_newuserdatauv(L, (size_t)nx * sizeof *x, 0);
     int *c = lua_newuserdatauv(L, (size_t)nc * sizeof *c, 0);
     for (lua_Integer i = 0; i < nx; i++) {
@@ -206,7 +355,10 @@ static int l_from_arrays(lua_State *L)
     }
     for (lua_Integer i = 0; i < nc; i++) {
         lua_geti(L, 2, i + 1);
-        c[i] = (int)luaL_checkinteger(L, -1) - 1;
+        lua_Integer v = luaL_checkinteger(L, -1);
+        if (v < 1 || v > nx / 3)
+            return luaL_error(L, "mesh_from_arrays: tets[%I] = %I out of range 1..%I", i + 1, v, nx / 3);
+        c[i] = (int)v - 1;
         lua_pop(L, 1);
     }
     sprout_ctx *ctx = get_ctx(L);
@@ -221,7 +373,7 @@ static int check_vertex(lua_State *L, const sprout_mesh *m, int arg)
     lua_Integer i = luaL_checkinteger(L, arg);
     int n = sprout_mesh_num_vertices(m);
     if (i < 1 || i > n)
-        luaL_error(L, "vertex %d out of range 1..%d", (int)i, n);
+        luaL_error(L, "vertex %I out of range 1..%d", i, n);
     return (int)i - 1;
 }
 
@@ -230,7 +382,7 @@ static int check_element(lua_State *L, const sprout_mesh *m, int arg)
     lua_Integer e = luaL_checkinteger(L, arg);
     int n = sprout_mesh_num_elements(m);
     if (e < 1 || e > n)
-        luaL_error(L, "element %d out of range 1..%d", (int)e, n);
+        luaL_error(L, "element %I out of range 1..%d", e, n);
     return (int)e - 1;
 }
 
@@ -422,10 +574,164 @@ static int m_shape(lua_State *L)
     return 1;
 }
 
+/* ------------------------------------------------------ output directory
+ * A sandboxed model writes files only inside its run's output directory:
+ * names are relative, without "." or ".." components, and no symbolic link
+ * is followed on the way (each directory is entered with O_NOFOLLOW from
+ * the one before). The directory itself is the user's choice (-o). */
+
+static int mkdir_p(const char *dir)
+{
+    char buf[PATH_MAX];
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof buf)
+        return -1;
+    memcpy(buf, dir, n + 1);
+    for (size_t i = 1; i <= n; i++)
+        if (buf[i] == '/' || buf[i] == 0) {
+            char ch = buf[i];
+            buf[i] = 0;
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+                return -1;
+            buf[i] = ch;
+        }
+    return 0;
+}
+
+/* Check name and enter its directories below the output directory
+ * (creating them if create); returns a descriptor of the last directory and
+ * sets *last to the final component, or raises. */
+static int enter_output_dirs(lua_State *L, const char *what, const char *name, int create,
+                             const char **last)
+{
+    lctx *c = get_lctx(L);
+    if (!c->outdir)
+        luaL_error(L, "%s: no output directory yet (it is the run's: -o DIR, or out/NAME)", what);
+    size_t len = strlen(name);
+    if (len == 0 || len >= PATH_MAX || name[0] == '/')
+        luaL_error(L, "%s: '%s' refused: give a name relative to the output directory %s", what,
+                   name, c->outdir);
+    for (const char *p = name; *p;) {
+        const char *e = strchr(p, '/');
+        size_t k = e ? (size_t)(e - p) : strlen(p);
+        if (k == 0 || (k == 1 && p[0] == '.') || (k == 2 && p[0] == '.' && p[1] == '.'))
+            luaL_error(L, "%s: '%s' refused: empty, '.' and '..' components are not allowed "
+                       "(files stay inside the output directory %s)", what, name, c->outdir);
+        p += k + (e != NULL);
+    }
+    if (create && mkdir_p(c->outdir) != 0)
+        luaL_error(L, "%s: cannot create the output directory %s: %s", what, c->outdir,
+                   strerror(errno));
+    int fd = open(c->outdir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0)
+        luaL_error(L, "%s: %s: %s", what, c->outdir, strerror(errno));
+    const char *p = name;
+    char comp[NAME_MAX + 1];
+    for (const char *e; (e = strchr(p, '/')); p = e + 1) {
+        size_t k = (size_t)(e - p);
+        if (k > NAME_MAX) {
+            close(fd);
+            luaL_error(L, "%s: '%s': a component is longer than %d bytes", what, name, NAME_MAX);
+        }
+        memcpy(comp, p, k);
+        comp[k] = 0;
+        int sub = openat(fd, comp, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        if (sub < 0 && errno == ENOENT && create && mkdirat(fd, comp, 0777) == 0)
+            sub = openat(fd, comp, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        if (sub < 0) {
+            int err = errno;
+            close(fd);
+            luaL_error(L, "%s: '%s' refused: %s%s", what, name, comp,
+                       err == ELOOP || err == ENOTDIR ? " is not a directory (or is a symbolic link)"
+                                                      : lua_pushfstring(L, ": %s", strerror(err)));
+        }
+        close(fd);
+        fd = sub;
+    }
+    *last = p;
+    return fd;
+}
+
+/* Push the full path of name inside the output directory, for the core's
+ * writers (which write NAME.tmp and rename it onto NAME: a symbolic link
+ * there is replaced, never followed). */
+static const char *push_output_path(lua_State *L, const char *what, const char *name)
+{
+    const char *last;
+    int fd = enter_output_dirs(L, what, name, 1, &last);
+    close(fd);
+    return lua_pushfstring(L, "%s/%s", get_lctx(L)->outdir, name);
+}
+
+static int close_output(lua_State *L)
+{
+    luaL_Stream *p = luaL_checkudata(L, 1, LUA_FILEHANDLE);
+    int ok = fclose(p->f) == 0;
+    return luaL_fileresult(L, ok, NULL);
+}
+
+/* sprout.open_output(name [, mode = "w"]) -> a Lua file inside the run's
+ * output directory (modes r, w, a, with + and b) */
+static int l_open_output(lua_State *L)
+{
+    const char *name = luaL_checkstring(L, 1);
+    const char *mode = luaL_optstring(L, 2, "w");
+    int flags;
+    const char *m = mode;
+    if (*m == 'r')
+        flags = 0;
+    else if (*m == 'w')
+        flags = O_CREAT | O_TRUNC;
+    else if (*m == 'a')
+        flags = O_CREAT | O_APPEND;
+    else
+        return luaL_error(L, "open_output: mode '%s' is not r, w or a (with + or b)", mode);
+    m++;
+    int plus = *m == '+';
+    m += plus;
+    m += *m == 'b';
+    if (*m)
+        return luaL_error(L, "open_output: mode '%s' is not r, w or a (with + or b)", mode);
+    flags |= plus ? O_RDWR : (*mode == 'r' ? O_RDONLY : O_WRONLY);
+    const char *last;
+    int dir = enter_output_dirs(L, "open_output", name, *mode != 'r', &last);
+    int fd = openat(dir, last, flags | O_NOFOLLOW | O_CLOEXEC, 0666);
+    int err = errno;
+    close(dir);
+    if (fd < 0)
+        return luaL_error(L, "open_output: '%s': %s", name,
+                          err == ELOOP ? "is a symbolic link (refused)" : strerror(err));
+    if (luaL_getmetatable(L, LUA_FILEHANDLE) == LUA_TNIL) { /* a host without io */
+        luaL_requiref(L, LUA_IOLIBNAME, luaopen_io, 0);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    luaL_Stream *p = lua_newuserdatauv(L, sizeof *p, 0);
+    p->closef = NULL; /* a closed file until fdopen succeeds */
+    luaL_setmetatable(L, LUA_FILEHANDLE);
+    p->f = fdopen(fd, mode);
+    if (!p->f) {
+        err = errno;
+        close(fd);
+        return luaL_error(L, "open_output: '%s': %s", name, strerror(err));
+    }
+    p->closef = close_output;
+    return 1;
+}
+
+/* The path a mesh writer may use: any for a trusted mesh, one inside the
+ * output directory for a sandboxed model's. */
+static const char *writer_path(lua_State *L, lmesh *lm, int arg, const char *what)
+{
+    const char *path = luaL_checkstring(L, arg);
+    return lm->confined ? push_output_path(L, what, path) : path;
+}
+
 static int m_write_msh(lua_State *L)
 {
-    sprout_mesh *m = check_mesh(L, 1)->m;
-    const char *path = luaL_checkstring(L, 2);
+    lmesh *lm = check_mesh(L, 1);
+    sprout_mesh *m = lm->m;
+    const char *path = writer_path(L, lm, 2, "write_msh");
     sprout_ctx *ctx = get_ctx(L);
     if (sprout_write_msh(ctx, m, path))
         return raise_ctx(L, ctx);
@@ -434,14 +740,15 @@ static int m_write_msh(lua_State *L)
 
 static int m_reset(lua_State *L)
 {
-    sprout_mesh_reset(check_mesh(L, 1)->m);
+    sprout_mesh_reset(check_idle_mesh(L, 1, "reset")->m);
     return 0;
 }
 
 static int m_write_vtu(lua_State *L)
 {
-    sprout_mesh *m = check_mesh(L, 1)->m;
-    const char *path = luaL_checkstring(L, 2);
+    lmesh *lm = check_mesh(L, 1);
+    sprout_mesh *m = lm->m;
+    const char *path = writer_path(L, lm, 2, "write_vtu");
     sprout_ctx *ctx = get_ctx(L);
     if (sprout_write_vtu(ctx, m, path))
         return raise_ctx(L, ctx);
@@ -514,16 +821,18 @@ static int m_element_sets(lua_State *L)
  * default, so organisers stay with the tissue). */
 static int m_vertices_where(lua_State *L)
 {
-    sprout_mesh *m = check_mesh(L, 1)->m;
+    lmesh *lm = check_mesh(L, 1);
     luaL_checktype(L, 2, LUA_TFUNCTION);
     static const char *const which[] = {"initial", "current", NULL};
     int cur = luaL_checkoption(L, 3, "initial", which);
-    const double *x = cur ? sprout_mesh_positions(m) : sprout_mesh_initial_positions(m);
-    int n = sprout_mesh_num_vertices(m), k = 0;
+    int k = 0;
     lua_newtable(L);
-    for (int i = 0; i < n; i++) {
+    /* the predicate may change the mesh (refine it by a step): positions
+     * and count are read afresh for each vertex */
+    for (int i = 0; i < sprout_mesh_num_vertices(check_mesh(L, 1)->m); i++) {
+        sprout_mesh *m = lm->m;
         lua_pushvalue(L, 2);
-        push_xyz(L, x, i);
+        push_xyz(L, cur ? sprout_mesh_positions(m) : sprout_mesh_initial_positions(m), i);
         lua_call(L, 3, 1);
         if (lua_toboolean(L, -1)) {
             lua_pushinteger(L, i + 1);
@@ -538,11 +847,12 @@ static int m_vertices_where(lua_State *L)
  * A view is an array-like handle on a morphogen or a coordinate:
  * v[i] reads, v[i] = x writes (morphogens only), #v is the vertex count. */
 
-static lview *push_view(lua_State *L, int mesh_idx, sprout_mesh *m, int kind, int field, int axis)
+static lview *push_view(lua_State *L, int mesh_idx, lmesh *owner, int kind, int field, int axis)
 {
     mesh_idx = lua_absindex(L, mesh_idx);
     lview *v = lua_newuserdatauv(L, sizeof *v, 1);
-    v->m = m;
+    v->tag = &VIEW_TAG;
+    v->owner = owner;
     v->kind = kind;
     v->field = field;
     v->axis = axis;
@@ -552,100 +862,134 @@ static lview *push_view(lua_State *L, int mesh_idx, sprout_mesh *m, int kind, in
     return v;
 }
 
+static lview *check_view(lua_State *L, int i) { return check_ud(L, i, &VIEW_TAG, sizeof(lview)); }
+
+/* The mesh of a view, which may have been destroyed (m:__close) since. */
+static sprout_mesh *view_mesh(lua_State *L, const lview *v)
+{
+    if (!v->owner->m)
+        luaL_error(L, "the mesh of this view has been destroyed");
+    return v->owner->m;
+}
+
+/* What a view shows, for messages: "KPAR", "production of KPAR", "x". */
+static const char *view_label(lua_State *L, const lview *v)
+{
+    sprout_mesh *m = view_mesh(L, v);
+    if (v->kind == VIEW_FIELD)
+        return lua_pushstring(L, sprout_field_name(m, v->field));
+    if (v->kind == VIEW_PROD)
+        return lua_pushfstring(L, "production of %s", sprout_field_name(m, v->field));
+    return lua_pushfstring(L, "%s%c", v->kind == VIEW_X ? "" : "initial ", "xyz"[v->axis]);
+}
+
+/* The 0-based index of the 1-based index at stack slot i, which must be an
+ * integer (a float with an integral value is one) in 1..n; anything else is
+ * an error naming the value as given, what it indexes and the range. */
+static int check_index(lua_State *L, int i, lua_Integer n, const char *what)
+{
+    if (lua_type(L, i) != LUA_TNUMBER)
+        luaL_error(L, "%s: index must be an integer in 1..%I, got %s", what, n, luaL_typename(L, i));
+    int isint;
+    lua_Integer k = lua_tointegerx(L, i, &isint);
+    if (isint) {
+        if (k < 1 || k > n)
+            luaL_error(L, "%s: index %I out of range 1..%I", what, k, n);
+        return (int)(k - 1);
+    }
+    lua_Number x = lua_tonumber(L, i);
+    if (x == floor(x)) /* integral, but beyond lua_Integer */
+        luaL_error(L, "%s: index %f out of range 1..%I", what, x, n);
+    luaL_error(L, "%s: index %f is not an integer (valid 1..%I)", what, x, n);
+    return -1;
+}
+
 /* the writable array behind a morphogen or production view */
 static double *view_data(lua_State *L, lview *v)
 {
+    sprout_mesh *m = view_mesh(L, v);
     if (v->kind == VIEW_FIELD)
-        return sprout_field_write(v->m, v->field);
+        return sprout_field_write(m, v->field);
     if (v->kind == VIEW_PROD) {
         sprout_ctx *ctx = get_ctx(L);
-        double *p = sprout_field_production(ctx, v->m, v->field);
+        double *p = sprout_field_production(ctx, m, v->field);
         if (!p)
             raise_ctx(L, ctx);
         return p;
     }
-    luaL_error(L, "vertex positions are read-only");
+    luaL_error(L, "%s: vertex positions are read-only", view_label(L, v));
     return NULL;
 }
 
-/* The view of argument 1 of a metamethod. __index and __newindex run once
- * per element read or written in a rule's loops, so they check the type
- * against the metatable held as their upvalue, not by name through the
- * registry as luaL_checkudata does (a third of their cost). */
-static lview *check_view_fast(lua_State *L)
-{
-    lview *v = lua_touserdata(L, 1);
-    if (!v || !lua_getmetatable(L, 1) || !lua_rawequal(L, -1, lua_upvalueindex(1)))
-        luaL_typeerror(L, 1, VIEW_MT);
-    lua_pop(L, 1);
-    return v;
-}
-
+/* __index and __newindex run once per element read or written in a rule's
+ * loops: integer keys in range take the short way, everything else
+ * (methods, floats, errors) the long one. */
 static int view_index(lua_State *L)
 {
-    lview *v = check_view_fast(L);
-    if (!lua_isinteger(L, 2)) {
+    lview *v = check_view(L, 1);
+    sprout_mesh *m = view_mesh(L, v);
+    int n = sprout_mesh_num_vertices(m), i;
+    if (lua_isinteger(L, 2) && lua_tointeger(L, 2) >= 1 && lua_tointeger(L, 2) <= n) {
+        i = (int)lua_tointeger(L, 2) - 1;
+    } else if (lua_type(L, 2) == LUA_TSTRING) {
         /* methods: v:fill(x), v:name() */
-        luaL_getmetatable(L, VIEW_MT);
-        lua_getfield(L, -1, "methods");
+        lua_getfield(L, lua_upvalueindex(1), "methods");
         lua_pushvalue(L, 2);
         lua_gettable(L, -2);
         return 1;
+    } else {
+        i = check_index(L, 2, n, view_label(L, v));
     }
-    lua_Integer i = lua_tointeger(L, 2);
-    int n = sprout_mesh_num_vertices(v->m);
-    if (i < 1 || i > n)
-        return luaL_error(L, "index %d out of range 1..%d", (int)i, n);
     double x;
     if (v->kind == VIEW_FIELD)
-        x = sprout_field_read(v->m, v->field)[i - 1];
+        x = sprout_field_read(m, v->field)[i];
     else if (v->kind == VIEW_PROD)
-        x = view_data(L, v)[i - 1]; /* raises if the array cannot be allocated */
+        x = view_data(L, v)[i]; /* raises if the array cannot be allocated */
     else if (v->kind == VIEW_X)
-        x = sprout_mesh_positions(v->m)[3 * (i - 1) + v->axis];
+        x = sprout_mesh_positions(m)[3 * i + v->axis];
     else
-        x = sprout_mesh_initial_positions(v->m)[3 * (i - 1) + v->axis];
+        x = sprout_mesh_initial_positions(m)[3 * i + v->axis];
     lua_pushnumber(L, x);
     return 1;
 }
 
 static int view_newindex(lua_State *L)
 {
-    lview *v = check_view_fast(L);
-    lua_Integer i = luaL_checkinteger(L, 2);
+    lview *v = check_view(L, 1);
+    sprout_mesh *m = view_mesh(L, v);
+    int n = sprout_mesh_num_vertices(m), i;
+    if (lua_isinteger(L, 2) && lua_tointeger(L, 2) >= 1 && lua_tointeger(L, 2) <= n)
+        i = (int)lua_tointeger(L, 2) - 1;
+    else
+        i = check_index(L, 2, n, view_label(L, v));
     double x = luaL_checknumber(L, 3);
-    int n = sprout_mesh_num_vertices(v->m);
-    if (i < 1 || i > n)
-        return luaL_error(L, "%s: index %d out of range 1..%d", sprout_field_name(v->m, v->field),
-                          (int)i, n);
-    view_data(L, v)[i - 1] = x;
+    view_data(L, v)[i] = x;
     return 0;
 }
 
 static int view_len(lua_State *L)
 {
-    lview *v = luaL_checkudata(L, 1, VIEW_MT);
-    lua_pushinteger(L, sprout_mesh_num_vertices(v->m));
+    lview *v = check_view(L, 1);
+    lua_pushinteger(L, sprout_mesh_num_vertices(view_mesh(L, v)));
     return 1;
 }
 
 static int view_fill(lua_State *L)
 {
-    lview *v = luaL_checkudata(L, 1, VIEW_MT);
+    lview *v = check_view(L, 1);
     double x = luaL_checknumber(L, 2);
-    double *d = view_data(L, v);
-    int n = sprout_mesh_num_vertices(v->m);
     if (lua_istable(L, 3)) { /* v:fill(x, {indices}) */
         lua_Integer k = luaL_len(L, 3);
+        const char *what = lua_pushfstring(L, "%s:fill", view_label(L, v));
         for (lua_Integer j = 1; j <= k; j++) {
-            lua_geti(L, 3, j);
-            lua_Integer i = lua_tointeger(L, -1);
+            lua_geti(L, 3, j); /* may run a metamethod: the arrays are fetched after it */
+            int i = check_index(L, -1, sprout_mesh_num_vertices(view_mesh(L, v)), what);
             lua_pop(L, 1);
-            if (i < 1 || i > n)
-                return luaL_error(L, "fill: index %d out of range 1..%d", (int)i, n);
-            d[i - 1] = x;
+            view_data(L, v)[i] = x;
         }
     } else {
+        double *d = view_data(L, v);
+        int n = sprout_mesh_num_vertices(view_mesh(L, v));
         for (int i = 0; i < n; i++)
             d[i] = x;
     }
@@ -654,13 +998,7 @@ static int view_fill(lua_State *L)
 
 static int view_name(lua_State *L)
 {
-    lview *v = luaL_checkudata(L, 1, VIEW_MT);
-    if (v->kind == VIEW_FIELD)
-        lua_pushstring(L, sprout_field_name(v->m, v->field));
-    else if (v->kind == VIEW_PROD)
-        lua_pushfstring(L, "production of %s", sprout_field_name(v->m, v->field));
-    else
-        lua_pushfstring(L, "%s%c", v->kind == VIEW_X ? "" : "initial ", "xyz"[v->axis]);
+    view_label(L, check_view(L, 1));
     return 1;
 }
 
@@ -678,7 +1016,7 @@ static int check_field_name(lua_State *L, const sprout_mesh *m, int arg)
 static int m_field(lua_State *L)
 {
     lmesh *lm = check_mesh(L, 1);
-    push_view(L, 1, lm->m, VIEW_FIELD, check_field_name(L, lm->m, 2), 0);
+    push_view(L, 1, lm, VIEW_FIELD, check_field_name(L, lm->m, 2), 0);
     return 1;
 }
 
@@ -719,7 +1057,7 @@ static int m_production(lua_State *L)
     sprout_ctx *ctx = get_ctx(L);
     if (!sprout_field_production(ctx, lm->m, f))
         return raise_ctx(L, ctx);
-    push_view(L, 1, lm->m, VIEW_PROD, f, 0);
+    push_view(L, 1, lm, VIEW_PROD, f, 0);
     return 1;
 }
 
@@ -743,17 +1081,14 @@ static int clamp_common(lua_State *L, int on)
     }
     luaL_checktype(L, 3, LUA_TTABLE);
     lua_Integer k = luaL_len(L, 3);
-    double *v = have_value ? sprout_field_write(lm->m, f) : NULL;
+    const char *what = lua_pushfstring(L, "%s %s", on ? "clamp" : "unclamp", sprout_field_name(lm->m, f));
     for (lua_Integer j = 1; j <= k; j++) {
-        lua_geti(L, 3, j);
-        lua_Integer i = lua_tointeger(L, -1);
+        lua_geti(L, 3, j); /* may run a metamethod: the mesh is looked at after it */
+        int i = check_index(L, -1, sprout_mesh_num_vertices(check_mesh(L, 1)->m), what);
         lua_pop(L, 1);
-        if (i < 1 || i > n)
-            return luaL_error(L, "clamp %s: index %d out of range 1..%d",
-                              sprout_field_name(lm->m, f), (int)i, n);
-        if (v)
-            v[i - 1] = value;
-        if (sprout_field_clamp(ctx, lm->m, f, (int)i - 1, on))
+        if (have_value)
+            sprout_field_write(lm->m, f)[i] = value;
+        if (sprout_field_clamp(ctx, lm->m, f, i, on))
             return raise_ctx(L, ctx);
     }
     return 0;
@@ -779,7 +1114,7 @@ static int m_add_field(lua_State *L)
     int f;
     if (sprout_field_add(ctx, lm->m, name, &f))
         return raise_ctx(L, ctx);
-    push_view(L, 1, lm->m, VIEW_FIELD, f, 0);
+    push_view(L, 1, lm, VIEW_FIELD, f, 0);
     return 1;
 }
 
@@ -801,24 +1136,188 @@ static int coords(lua_State *L, int kind)
 {
     lmesh *lm = check_mesh(L, 1);
     for (int k = 0; k < 3; k++)
-        push_view(L, 1, lm->m, kind, 0, k);
+        push_view(L, 1, lm, kind, 0, k);
     return 3;
 }
 static int m_coords(lua_State *L) { return coords(L, VIEW_X); }
 static int m_initial_coords(lua_State *L) { return coords(L, VIEW_X0); }
 
+/* ---------------------------------------------- limits and interruption
+ * One hook serves both. A limited call (the interaction function, a
+ * model's top level) counts its instructions in periods of at most 2^20;
+ * a caught SIGINT or SIGTERM arms the hook on every call, return and
+ * instruction. Once it has fired for either, it fires on every instruction
+ * until the limited call has returned, so a pcall in the script cannot
+ * swallow it. */
+
+#define HOOK_PERIOD (1 << 20)
+
+static volatile sig_atomic_t g_pending; /* a signal not yet turned into an error */
+static volatile sig_atomic_t g_caught;  /* the last signal caught */
+static lua_State *volatile g_sig_L;     /* the thread whose Lua code it interrupts */
+static sprout_ctx *volatile g_sig_ctx;  /* the context whose run it stops */
+static int g_host_catches;              /* the host called sprout_lua_catch_signals */
+
+static void limit_hook(lua_State *L, lua_Debug *ar)
+{
+    lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
+    lctx *c = test_ud(L, -1, &CTX_TAG, sizeof(lctx));
+    lua_pop(L, 1);
+    if (g_pending) {
+        if (c && c->limited) {
+            c->interrupted = 1;
+            lua_sethook(L, limit_hook, LUA_MASKCOUNT, 1);
+        } else {
+            g_pending = 0; /* outside a limited call: one error, as lua.c does */
+            lua_sethook(L, NULL, 0, 0);
+        }
+        luaL_error(L, "interrupted");
+    }
+    if (!c || !c->limited || ar->event != LUA_HOOKCOUNT)
+        return;
+    if (!c->exceeded) {
+        c->remaining -= c->period;
+        if (c->remaining > 0) {
+            c->period = c->remaining < HOOK_PERIOD ? (int)c->remaining : HOOK_PERIOD;
+            lua_sethook(L, limit_hook, LUA_MASKCOUNT, c->period);
+            return;
+        }
+        c->exceeded = 1;
+        lua_sethook(L, limit_hook, LUA_MASKCOUNT, 1);
+    }
+    luaL_error(L, "instruction limit of %I exceeded (option lua_instruction_limit)", c->instr_limit);
+}
+
+static void on_signal(int sig)
+{
+    g_caught = sig;
+    g_pending = sig;
+    if (g_sig_ctx)
+        sprout_interrupt(g_sig_ctx);
+    if (g_sig_L)
+        lua_sethook(g_sig_L, limit_hook, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);
+}
+
+static void catch_signals(struct sigaction old[2])
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART; /* the core's writes go on; it stops after them */
+    sigaction(SIGINT, &sa, old ? &old[0] : NULL);
+    sigaction(SIGTERM, &sa, old ? &old[1] : NULL);
+}
+
+/* For hosts (the sprout executable): SIGINT and SIGTERM, from now on,
+ * interrupt the Lua code running in L with an error and stop a run at its
+ * next safe point, leaving its files complete. */
+void sprout_lua_catch_signals(lua_State *L)
+{
+    lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
+    lctx *c = test_ud(L, -1, &CTX_TAG, sizeof(lctx));
+    lua_pop(L, 1);
+    g_sig_L = L;
+    g_sig_ctx = c ? c->ctx : NULL;
+    g_host_catches = 1;
+    catch_signals(NULL);
+}
+
+/* The last signal caught (0: none), for the host's exit status. */
+int sprout_lua_caught_signal(void) { return g_caught; }
+
+/* While the core runs a step or a run of L's: signals reach it (and L's
+ * Lua code); then the host's dispositions come back. */
+typedef struct signal_scope {
+    struct sigaction old[2];
+    lua_State *L, *prev_L;
+    sprout_ctx *prev_ctx;
+} signal_scope;
+
+static void signals_enter(signal_scope *s, lua_State *L, sprout_ctx *ctx)
+{
+    s->L = L;
+    s->prev_L = g_sig_L;
+    s->prev_ctx = g_sig_ctx;
+    g_sig_L = L;
+    g_sig_ctx = ctx;
+    if (!g_host_catches)
+        catch_signals(s->old);
+}
+
+static void signals_leave(signal_scope *s)
+{
+    if (!g_host_catches) {
+        sigaction(SIGINT, &s->old[0], NULL);
+        sigaction(SIGTERM, &s->old[1], NULL);
+    }
+    g_sig_L = s->prev_L;
+    g_sig_ctx = s->prev_ctx;
+    /* the run has stopped for it: the hook is not needed any more */
+    if (g_pending) {
+        g_pending = 0;
+        lua_sethook(s->L, NULL, 0, 0);
+    }
+}
+
+/* lua_pcall under the limits: the outermost limited call gets the full
+ * instruction budget. */
+static int limited_pcall(lua_State *L, lctx *c, int nargs, int nres, int msgh)
+{
+    if (c->limited++ == 0) {
+        c->remaining = c->instr_limit;
+        c->exceeded = c->interrupted = 0;
+        if (c->alloc)
+            c->alloc->hit = 0;
+        if (g_pending)
+            lua_sethook(L, limit_hook, LUA_MASKCOUNT, 1);
+        else if (c->instr_limit > 0) {
+            c->period = c->instr_limit < HOOK_PERIOD ? (int)c->instr_limit : HOOK_PERIOD;
+            lua_sethook(L, limit_hook, LUA_MASKCOUNT, c->period);
+        }
+    }
+    int status = lua_pcall(L, nargs, nres, msgh);
+    if (--c->limited == 0) {
+        lua_sethook(L, NULL, 0, 0);
+        if (c->interrupted)
+            g_pending = 0; /* delivered */
+    }
+    return status;
+}
+
+/* What stopped a failed limited call, if a limit or a signal did: into buf
+ * ("" if neither). */
+static const char *limit_cause(lctx *c, int status, char *buf, size_t len)
+{
+    if (c->interrupted)
+        snprintf(buf, len, "interrupted");
+    else if (c->exceeded)
+        snprintf(buf, len, "exceeded the instruction limit of %lld (option lua_instruction_limit)",
+                 (long long)c->instr_limit);
+    else if (status == LUA_ERRMEM && c->alloc && c->alloc->hit)
+        snprintf(buf, len, "exceeded the Lua memory limit of %g MiB (option lua_memory_mib)",
+                 c->memory_mib);
+    else
+        buf[0] = 0;
+    return buf;
+}
+
 /* ------------------------------------------------------- interaction */
 
 typedef struct interaction_ud {
     lua_State *L;
+    lctx *c; /* held by the run: not looked up in the registry, which a script can change */
     int fn_ref, mesh_ref;
 } interaction_ud;
 
 /* The message handler of every protected call (the CLI's too): the error
- * with a traceback, also for error objects that are not strings. */
+ * with a traceback, also for error objects that are not strings; a
+ * message that already carries one (a step's error) is left alone. */
 int sprout_lua_traceback(lua_State *L)
 {
     const char *msg = lua_tostring(L, 1);
+    if (msg && strstr(msg, "\nstack traceback:"))
+        return 1;
     if (!msg)
         msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
     luaL_traceback(L, L, msg, 1);
@@ -826,45 +1325,102 @@ int sprout_lua_traceback(lua_State *L)
 }
 
 /* Called by the core in every step: run the Lua function under pcall and
- * hand any error back to the core as a status + message. */
+ * the limits, and hand any error back to the core as a status + message. */
 static int call_interaction(void *vud, sprout_ctx *ctx, sprout_mesh *m, double t, double dt,
                             int step)
 {
     (void)m;
     interaction_ud *ud = vud;
     lua_State *L = ud->L;
+    lctx *c = ud->c;
     int top = lua_gettop(L);
+    if (!lua_checkstack(L, 8))
+        return sprout_set_error(ctx, SPROUT_ENOMEM, "step %d: no Lua stack for the interaction function", step);
     lua_pushcfunction(L, sprout_lua_traceback);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ud->fn_ref);
     lua_rawgeti(L, LUA_REGISTRYINDEX, ud->mesh_ref);
     lua_pushnumber(L, t);
     lua_pushnumber(L, dt);
     lua_pushinteger(L, step);
-    int status = lua_pcall(L, 4, 0, top + 1);
+    int status = limited_pcall(L, c, 4, 0, top + 1);
     if (status != LUA_OK) {
-        sprout_set_error(ctx, SPROUT_ECALLBACK, "step %d: interaction function failed: %s", step,
-                         lua_tostring(L, -1));
+        char cause[160];
+        const char *msg = lua_tostring(L, -1);
+        if (c->interrupted)
+            sprout_set_error(ctx, SPROUT_EINTERRUPT,
+                             "interrupted at step %d, in the interaction function", step);
+        else if (*limit_cause(c, status, cause, sizeof cause))
+            sprout_set_error(ctx, SPROUT_ECALLBACK, "step %d: interaction function %s", step, cause);
+        else
+            sprout_set_error(ctx, SPROUT_ECALLBACK, "step %d: interaction function failed: %s", step,
+                             msg ? msg : "(no message)");
         lua_settop(L, top);
-        return SPROUT_ECALLBACK;
+        return sprout_errcode(ctx);
     }
     lua_settop(L, top);
     return 0;
 }
 
-static sprout_ctx *volatile g_running_ctx;
-static void on_sigint(int sig)
+/* sprout._call_limited(what, f, ...) -> f(...), under the limits; an error
+ * they caused says what ran into which limit. */
+static int l_call_limited(lua_State *L)
 {
-    (void)sig;
-    if (g_running_ctx)
-        sprout_interrupt(g_running_ctx);
+    const char *what = luaL_checkstring(L, 1);
+    luaL_checktype(L, 2, LUA_TFUNCTION);
+    lctx *c = get_lctx(L);
+    int base = 2, n = lua_gettop(L) - base;
+    lua_pushcfunction(L, sprout_lua_traceback);
+    lua_insert(L, base);
+    int status = limited_pcall(L, c, n, LUA_MULTRET, base);
+    if (status != LUA_OK) {
+        char cause[160];
+        if (*limit_cause(c, status, cause, sizeof cause))
+            return luaL_error(L, "%s %s", what, cause);
+        return lua_error(L);
+    }
+    return lua_gettop(L) - base;
+}
+
+/* Steps and runs call back into Lua: none may start inside one (they share
+ * the context's solver and scratch), nor may their mesh be freed. */
+typedef struct core_scope {
+    signal_scope sig;
+    lctx *c;
+    lmesh *lm;
+} core_scope;
+
+static lctx *check_not_running(lua_State *L, const char *what)
+{
+    lctx *c = get_lctx(L);
+    if (c->running)
+        luaL_error(L, "%s: a step is already in progress (this is its interaction function)", what);
+    return c;
+}
+
+/* (raises nothing, so that nothing is left marked busy) */
+static void core_enter(lua_State *L, core_scope *s, lctx *c, lmesh *lm)
+{
+    s->c = c;
+    s->lm = lm;
+    c->running = 1;
+    lm->busy = 1;
+    signals_enter(&s->sig, L, c->ctx);
+}
+
+static void core_leave(core_scope *s)
+{
+    signals_leave(&s->sig);
+    s->c->running = 0;
+    s->lm->busy = 0;
 }
 
 /* m:step([fn]) -> one growth step */
 static int m_step(lua_State *L)
 {
-    check_mesh(L, 1);
-    sprout_ctx *ctx = get_ctx(L);
-    interaction_ud ud = {L, LUA_NOREF, LUA_NOREF};
+    lmesh *lm = check_mesh(L, 1);
+    lctx *c = check_not_running(L, "step");
+    sprout_ctx *ctx = c->ctx;
+    interaction_ud ud = {L, c, LUA_NOREF, LUA_NOREF};
     int have = !lua_isnoneornil(L, 2);
     if (have) {
         luaL_checktype(L, 2, LUA_TFUNCTION);
@@ -873,8 +1429,10 @@ static int m_step(lua_State *L)
         lua_pushvalue(L, 1);
         ud.mesh_ref = luaL_ref(L, LUA_REGISTRYINDEX);
     }
-    lmesh *lm = check_mesh(L, 1);
+    core_scope cs;
+    core_enter(L, &cs, c, lm);
     int rc = sprout_step(ctx, lm->m, have ? call_interaction : NULL, &ud);
+    core_leave(&cs);
     luaL_unref(L, LUA_REGISTRYINDEX, ud.fn_ref);
     luaL_unref(L, LUA_REGISTRYINDEX, ud.mesh_ref);
     if (rc)
@@ -910,12 +1468,65 @@ static int m_stats(lua_State *L)
     return 1;
 }
 
-/* -------------------------------------------------------------- options */
+/* -------------------------------------------------------------- options
+ * The engine's options (lib/options.c) and two of the binding's own, the
+ * limits on the Lua code; they are listed, set and read alike. */
 
-static int set_option_value(lua_State *L, sprout_ctx *ctx, const char *key, int idx)
+#define DEFAULT_INSTRUCTIONS 1000000000
+#define DEFAULT_MEMORY_MIB 2048
+
+enum { OPT_INSTRUCTIONS, OPT_MEMORY, N_LUA_OPTS };
+static const char *const LUA_OPT_NAMES[] = {"lua_instruction_limit", "lua_memory_mib"};
+static const char *const LUA_OPT_DEFAULTS[] = {"1000000000", "2048"};
+static const char *const LUA_OPT_HELP[] = {
+    "Lua instructions one call of the interaction function (or a model's top level) may run; 0: none",
+    "memory of the Lua state in MiB (meshes are the engine's, not counted); 0: no limit"};
+
+static int lua_option_index(const char *key)
 {
-    int rc;
-    if (lua_type(L, idx) == LUA_TNUMBER)
+    for (int i = 0; i < N_LUA_OPTS; i++)
+        if (!strcmp(key, LUA_OPT_NAMES[i]))
+            return i;
+    return -1;
+}
+
+static int set_lua_option(lua_State *L, lctx *c, int which, int idx)
+{
+    const char *key = LUA_OPT_NAMES[which];
+    int isnum;
+    lua_Number x = lua_tonumberx(L, idx, &isnum);
+    if (!isnum || !(x >= 0) || x > 4e18 || (which == OPT_INSTRUCTIONS && x != floor(x)))
+        return sprout_set_error(c->ctx, SPROUT_EINVAL, "option %s: want %s >= 0, got '%s'", key,
+                                which == OPT_INSTRUCTIONS ? "an integer" : "a number",
+                                luaL_tolstring(L, idx, NULL));
+    if (which == OPT_INSTRUCTIONS)
+        c->instr_limit = (lua_Integer)x;
+    else {
+        c->memory_mib = x;
+        set_memory_limit(c);
+    }
+    return 0;
+}
+
+static void push_lua_option(lua_State *L, lctx *c, int which)
+{
+    if (which == OPT_INSTRUCTIONS)
+        lua_pushinteger(L, c->instr_limit);
+    else
+        lua_pushnumber(L, c->memory_mib);
+}
+
+static int set_option_value(lua_State *L, lctx *c, const char *key, int idx, int sandboxed)
+{
+    sprout_ctx *ctx = c->ctx;
+    int rc, which = lua_option_index(key);
+    if (which >= 0 && sandboxed)
+        rc = sprout_set_error(ctx, SPROUT_EINVAL,
+                              "option %s: a sandboxed model cannot change its own limits (set it "
+                              "with --set, or run the model trusted)", key);
+    else if (which >= 0)
+        rc = set_lua_option(L, c, which, idx);
+    else if (lua_type(L, idx) == LUA_TNUMBER)
         rc = sprout_option_set_number(ctx, key, lua_tonumber(L, idx));
     else if (lua_type(L, idx) == LUA_TSTRING)
         rc = sprout_option_set(ctx, key, lua_tostring(L, idx));
@@ -925,18 +1536,21 @@ static int set_option_value(lua_State *L, sprout_ctx *ctx, const char *key, int 
     return rc;
 }
 
-/* sprout.options{dt = 0.1, ...}: set options; sprout.options() -> table */
+/* sprout.options{dt = 0.1, ...}: set options; sprout.options() -> table.
+ * Upvalue 1: whether this is a sandboxed model's. */
 static int l_options(lua_State *L)
 {
-    sprout_ctx *ctx = get_ctx(L);
+    lctx *c = get_lctx(L);
+    sprout_ctx *ctx = c->ctx;
     if (lua_istable(L, 1)) {
+        int sandboxed = lua_toboolean(L, lua_upvalueindex(1));
         lua_pushnil(L);
         while (lua_next(L, 1)) {
             if (lua_type(L, -2) != LUA_TSTRING)
                 return luaL_error(L, "options: keys must be option names");
-            if (set_option_value(L, ctx, lua_tostring(L, -2), -1))
+            if (set_option_value(L, c, lua_tostring(L, -2), -1, sandboxed))
                 return raise_ctx(L, ctx);
-            lua_pop(L, 1);
+            lua_settop(L, 2); /* the key, for lua_next (luaL_tolstring may have pushed) */
         }
         return 0;
     }
@@ -948,13 +1562,24 @@ static int l_options(lua_State *L)
         lua_pushstring(L, buf);
         lua_setfield(L, -2, name);
     }
+    for (int i = 0; i < N_LUA_OPTS; i++) {
+        push_lua_option(L, c, i);
+        lua_tolstring(L, -1, NULL);
+        lua_setfield(L, -2, LUA_OPT_NAMES[i]);
+    }
     return 1;
 }
 
 static int l_option(lua_State *L)
 {
-    sprout_ctx *ctx = get_ctx(L);
+    lctx *c = get_lctx(L);
+    sprout_ctx *ctx = c->ctx;
     const char *name = luaL_checkstring(L, 1);
+    int which = lua_option_index(name);
+    if (which >= 0) {
+        push_lua_option(L, c, which);
+        return 1;
+    }
     char buf[64];
     if (sprout_option_get(ctx, name, buf, sizeof buf))
         return luaL_error(L, "unknown option '%s'", name);
@@ -968,20 +1593,27 @@ static int l_option(lua_State *L)
     return 1;
 }
 
+static void push_help(lua_State *L, int i, const char *name, const char *def, const char *help)
+{
+    lua_createtable(L, 0, 3);
+    lua_pushstring(L, name);
+    lua_setfield(L, -2, "name");
+    lua_pushstring(L, def);
+    lua_setfield(L, -2, "default");
+    lua_pushstring(L, help);
+    lua_setfield(L, -2, "help");
+    lua_rawseti(L, -2, i);
+}
+
 static int l_option_help(lua_State *L)
 {
     const char *name, *def, *help;
     lua_newtable(L);
-    for (int i = 0; sprout_option_info(i, &name, &def, &help); i++) {
-        lua_createtable(L, 0, 3);
-        lua_pushstring(L, name);
-        lua_setfield(L, -2, "name");
-        lua_pushstring(L, def);
-        lua_setfield(L, -2, "default");
-        lua_pushstring(L, help);
-        lua_setfield(L, -2, "help");
-        lua_rawseti(L, -2, i + 1);
-    }
+    int i = 0;
+    for (; sprout_option_info(i, &name, &def, &help); i++)
+        push_help(L, i + 1, name, def, help);
+    for (int k = 0; k < N_LUA_OPTS; k++)
+        push_help(L, i + k + 1, LUA_OPT_NAMES[k], LUA_OPT_DEFAULTS[k], LUA_OPT_HELP[k]);
     return 1;
 }
 
@@ -992,7 +1624,6 @@ static int l_option_help(lua_State *L)
 static int l_run(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
-    sprout_ctx *ctx = get_ctx(L);
     lua_getfield(L, 1, "mesh");
     lmesh *lm = check_mesh(L, -1);
     int mesh_idx = lua_gettop(L);
@@ -1009,7 +1640,12 @@ static int l_run(lua_State *L)
     const char *stats = luaL_optstring(L, -1, NULL);
     lua_getfield(L, 1, "quiet");
     int quiet = lua_toboolean(L, -1);
-    interaction_ud ud = {L, LUA_NOREF, LUA_NOREF};
+    lctx *c = check_not_running(L, "run");
+    sprout_ctx *ctx = c->ctx;
+    char *dir = strdup(outdir), *prev_dir = c->outdir;
+    if (!dir)
+        return luaL_error(L, "run: out of memory");
+    interaction_ud ud = {L, c, LUA_NOREF, LUA_NOREF};
     if (have) {
         lua_pushvalue(L, fn_idx);
         ud.fn_ref = luaL_ref(L, LUA_REGISTRYINDEX);
@@ -1018,16 +1654,34 @@ static int l_run(lua_State *L)
     }
     if (!quiet)
         sprout_set_log(ctx, log_to_stdout, NULL);
-    g_running_ctx = ctx;
-    void (*old)(int) = signal(SIGINT, on_sigint);
+    c->outdir = dir; /* what open_output writes into during the run */
+    core_scope cs;
+    core_enter(L, &cs, c, lm);
     int rc = sprout_run(ctx, lm->m, have ? call_interaction : NULL, &ud, outdir, name, stats);
-    signal(SIGINT, old == SIG_ERR ? SIG_DFL : old);
-    g_running_ctx = NULL;
+    core_leave(&cs);
+    c->outdir = prev_dir;
+    free(dir);
     sprout_set_log(ctx, NULL, NULL);
     luaL_unref(L, LUA_REGISTRYINDEX, ud.fn_ref);
     luaL_unref(L, LUA_REGISTRYINDEX, ud.mesh_ref);
     if (rc)
         return raise_ctx_plain(L, ctx);
+    return 0;
+}
+
+/* sprout._output_dir(dir | nil): the output directory open_output and a
+ * sandboxed model's writers use outside a run (a model's top level) */
+static int l_output_dir(lua_State *L)
+{
+    lctx *c = get_lctx(L);
+    const char *dir = luaL_optstring(L, 1, NULL);
+    char *d = dir ? strdup(dir) : NULL;
+    if (dir && !d)
+        return luaL_error(L, "out of memory");
+    if (c->running)
+        return luaL_error(L, "_output_dir: a run is in progress");
+    free(c->outdir);
+    c->outdir = d;
     return 0;
 }
 
@@ -1101,20 +1755,51 @@ static const luaL_Reg mesh_methods[] = {
 
 static const luaL_Reg view_methods[] = {{"fill", view_fill}, {"name", view_name}, {NULL, NULL}};
 
-static const luaL_Reg module_fns[] = {
+/* constructors and options: upvalue 1 says whether a sandboxed model's */
+static const luaL_Reg sandboxable_fns[] = {
     {"sphere", l_sphere},
     {"cube", l_cube},
     {"box", l_box},
     {"load_msh", l_load_msh},
     {"mesh_from_arrays", l_from_arrays},
     {"options", l_options},
+    {NULL, NULL}};
+
+/* what a sandboxed model's module has besides */
+static const luaL_Reg shared_fns[] = {
     {"option", l_option},
     {"option_help", l_option_help},
-    {"run", l_run},
+    {"open_output", l_open_output},
     {"peak_memory", l_peak_memory},
     {"threads", l_threads},
     {"clock", l_clock},
     {NULL, NULL}};
+
+/* the rest: writing anywhere, running the core, the prelude's helpers */
+static const luaL_Reg trusted_fns[] = {
+    {"run", l_run},
+    {"_call_limited", l_call_limited},
+    {"_output_dir", l_output_dir},
+    {NULL, NULL}};
+
+static void add_module_fns(lua_State *L, int sandboxed)
+{
+    lua_pushboolean(L, sandboxed);
+    luaL_setfuncs(L, sandboxable_fns, 1);
+    luaL_setfuncs(L, shared_fns, 0);
+    lua_pushstring(L, SPROUT_VERSION);
+    lua_setfield(L, -2, "version");
+}
+
+/* sprout._sandbox_module() -> a new module table for one sandboxed model:
+ * its meshes write only into the output directory, it cannot change the
+ * limits, and it has no run, run_model or load_model. */
+static int l_sandbox_module(lua_State *L)
+{
+    lua_newtable(L);
+    add_module_fns(L, 1);
+    return 1;
+}
 
 extern const char sprout_prelude_lua[]; /* lua/prelude.lua, compiled in */
 
@@ -1129,10 +1814,21 @@ int luaopen_sprout(lua_State *L)
     lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
     if (lua_isnil(L, -1)) {
         lctx *c = lua_newuserdatauv(L, sizeof *c, 0);
-        c->ctx = NULL;
+        memset(c, 0, sizeof *c);
+        c->tag = &CTX_TAG;
+        c->instr_limit = DEFAULT_INSTRUCTIONS;
+        c->memory_mib = DEFAULT_MEMORY_MIB;
         luaL_setmetatable(L, CTX_MT);
-        if (sprout_ctx_create(&c->ctx))
+        if (sprout_ctx_create(&c->ctx) || !(c->alloc = malloc(sizeof *c->alloc)))
             return luaL_error(L, "sprout: out of memory creating the context");
+        /* count the state's bytes from here on: what it holds already, then
+         * every change */
+        lalloc *a = c->alloc;
+        a->orig = lua_getallocf(L, &a->orig_ud);
+        a->used = (size_t)lua_gc(L, LUA_GCCOUNT, 0) * 1024 + (size_t)lua_gc(L, LUA_GCCOUNTB, 0);
+        a->hit = 0;
+        set_memory_limit(c);
+        lua_setallocf(L, limited_alloc, a);
         lua_setfield(L, LUA_REGISTRYINDEX, CTX_KEY);
     }
     lua_pop(L, 1);
@@ -1162,14 +1858,16 @@ int luaopen_sprout(lua_State *L)
     }
     lua_pop(L, 1);
 
-    luaL_newlib(L, module_fns);
+    lua_newtable(L);
+    add_module_fns(L, 0);
+    luaL_setfuncs(L, trusted_fns, 0);
+    lua_pushcfunction(L, l_sandbox_module);
+    lua_setfield(L, -2, "_sandbox_module");
     /* the mesh method table, so that the prelude can add methods in Lua */
     luaL_getmetatable(L, MESH_MT);
     lua_getfield(L, -1, "__index");
     lua_setfield(L, -3, "mesh_methods");
     lua_pop(L, 1);
-    lua_pushstring(L, SPROUT_VERSION);
-    lua_setfield(L, -2, "version");
     /* Conveniences written in Lua, compiled into the binary: called with
      * the module table, they add to it. */
     if (luaL_loadbuffer(L, sprout_prelude_lua, strlen(sprout_prelude_lua), "=sprout/prelude.lua"))

@@ -5,24 +5,96 @@ local sprout = ...
 local MODEL_KEYS = { mesh = true, options = true, interaction = true, name = true,
                      description = true }
 
+-- The sandbox of an untrusted model: the base library without the file
+-- loaders, string, table, math and utf8 (copies, so that a model cannot
+-- change them for the host), text chunks only, require of "sprout" only,
+-- and a sprout module whose meshes write only into the run's output
+-- directory (sprout.open_output, m:write_vtu(name)). No io, os, package,
+-- debug or coroutine.
+local SAFE_BASE = { "assert", "error", "ipairs", "next", "pairs", "pcall", "print", "rawequal",
+                    "rawget", "rawlen", "rawset", "select", "tonumber", "tostring", "type",
+                    "xpcall", "warn" }
+local GC_OPTIONS = { collect = true, count = true, step = true, isrunning = true }
+
+local function copy(t)
+  local c = {}
+  for k, v in pairs(t) do c[k] = v end
+  return c
+end
+
+local function sandbox_env()
+  local env, module = {}, sprout._sandbox_module()
+  for _, k in ipairs(SAFE_BASE) do env[k] = _G[k] end
+  env._VERSION = _VERSION
+  env.string, env.table, env.math, env.utf8 = copy(string), copy(table), copy(math), copy(utf8)
+  -- the metatables of tables only: through a string's, a model would reach
+  -- the host's string library
+  env.getmetatable = function(v)
+    if type(v) == "table" then return getmetatable(v) end
+    return nil
+  end
+  -- no finalizers: they run outside the limits, hooks are off in them
+  env.setmetatable = function(t, mt)
+    if type(mt) == "table" and rawget(mt, "__gc") ~= nil then
+      error("setmetatable: __gc metamethods are not allowed in a sandboxed model", 2)
+    end
+    return setmetatable(t, mt)
+  end
+  env.collectgarbage = function(opt, ...)
+    opt = opt or "collect"
+    if not GC_OPTIONS[opt] then
+      error("collectgarbage: option '" .. tostring(opt) .. "' is not available in a sandboxed model", 2)
+    end
+    return collectgarbage(opt, ...)
+  end
+  env.load = function(chunk, name, mode, e)
+    if (mode ~= nil and mode ~= "t") or (type(chunk) == "string" and chunk:byte(1) == 27) then
+      return nil, "load: binary chunks are refused in a sandboxed model (text only)"
+    end
+    return load(chunk, name, "t", e == nil and env or e)
+  end
+  env.require = function(name)
+    if name == "sprout" then return module end
+    error(string.format("require '%s': a sandboxed model can require only \"sprout\" (run it trusted, --trusted, for other modules)",
+                        tostring(name)), 2)
+  end
+  env.sprout = module
+  env._G = env
+  return env
+end
+
 -- Load a model script: it returns a table
 --   { mesh = <mesh>, options = { dt = ..., ... }, interaction = function(m, t, dt, step) end }
-function sprout.load_model(path)
-  local chunk, err = loadfile(path)
+-- Sandboxed unless opts.trusted. The top level runs under the same limits
+-- as an interaction call. The model is read raw (no metamethod of it runs
+-- here) into a new table.
+function sprout.load_model(path, opts)
+  opts = opts or {}
+  local trusted = opts.trusted
+  local chunk, err
+  if trusted then chunk, err = loadfile(path) else chunk, err = loadfile(path, "t", sandbox_env()) end
   if not chunk then error(err, 0) end
-  local model = chunk(path) -- errors carry the script's file:line and traceback
-  if type(model) ~= "table" then
+  local result = sprout._call_limited(path .. ": the model's top level", chunk, path)
+  if type(result) ~= "table" then
     error(path .. ": a model script must return a table { mesh = ..., interaction = ... }", 0)
   end
-  for k in pairs(model) do
-    if not MODEL_KEYS[k] then
+  local model = {}
+  for k, v in next, result do
+    if type(k) ~= "string" or not MODEL_KEYS[k] then
       error(string.format("%s: unknown model key '%s' (expected mesh, options, interaction, name, description)",
-                          path, tostring(k)), 0)
+                          path, type(k) == "string" and k or type(k)), 0)
     end
+    model[k] = v
   end
   if model.mesh == nil then error(path .. ": the model has no mesh", 0) end
   if model.interaction ~= nil and type(model.interaction) ~= "function" then
     error(path .. ": interaction must be a function(mesh, t, dt, step)", 0)
+  end
+  if model.options ~= nil and type(model.options) ~= "table" then
+    error(path .. ": options must be a table { name = value, ... }", 0)
+  end
+  if model.name ~= nil and (type(model.name) ~= "string" or not model.name:match("^[%w_%-][%w_%-%.]*$")) then
+    error(path .. ": name must be a plain file name (letters, digits, '_', '-', '.')", 0)
   end
   return model
 end
@@ -32,23 +104,48 @@ local function set_option(path, k, v)
   if not ok then error(path .. ": " .. err, 0) end
 end
 
--- Run a model script. args: outdir, name, steps, stats, set = { key = value }
-function sprout.run_model(path, args)
-  args = args or {}
-  local model = sprout.load_model(path)
-  -- options in a fixed order, so that errors are deterministic
-  local keys = {}
-  for k in pairs(model.options or {}) do keys[#keys + 1] = k end
+local function is_limit(k) return type(k) == "string" and k:match("^lua_") end
+
+local function run_model(path, args)
+  local trusted = args.trusted
+  -- the user's limits hold from the model's top level on
+  for _, kv in ipairs(args.set or {}) do
+    if is_limit(kv[1]) then set_option("--set", kv[1], kv[2]) end
+  end
+  local base = args.name or path:match("([^/]+)%.lua$") or "model"
+  sprout._output_dir(args.outdir or ("out/" .. base))
+  local model = sprout.load_model(path, { trusted = trusted })
+  -- options in a fixed order, so that errors are deterministic; read raw
+  local opts, keys = model.options or {}, {}
+  for k in next, opts do
+    if type(k) ~= "string" then error(path .. ": option names must be strings", 0) end
+    keys[#keys + 1] = k
+  end
   table.sort(keys)
-  for _, k in ipairs(keys) do set_option(path, k, model.options[k]) end
+  for _, k in ipairs(keys) do
+    if not trusted and is_limit(k) then
+      error(string.format("%s: option %s: a sandboxed model cannot change its own limits (set it with --set, or run the model trusted)",
+                          path, k), 0)
+    end
+    set_option(path, k, rawget(opts, k))
+  end
   for _, kv in ipairs(args.set or {}) do set_option("--set", kv[1], kv[2]) end
   if args.steps then set_option("--steps", "steps", args.steps) end
-  local name = args.name or model.name or path:match("([^/]+)%.lua$") or "model"
+  local name = args.name or model.name or base
   sprout.run {
     mesh = model.mesh, interaction = model.interaction, name = name,
     outdir = args.outdir or ("out/" .. name), stats = args.stats, quiet = args.quiet,
   }
   return model
+end
+
+-- Run a model script. args: outdir, name, steps, stats, quiet, trusted,
+-- set = { {key, value}, ... }
+function sprout.run_model(path, args)
+  local ok, res = pcall(run_model, path, args or {})
+  sprout._output_dir(nil)
+  if not ok then error(res, 0) end
+  return res
 end
 
 local M = sprout.mesh_methods

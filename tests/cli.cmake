@@ -8,6 +8,8 @@ endif()
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh
          $<TARGET_FILE:sprout_cli> ${CMAKE_SOURCE_DIR} $<TARGET_FILE_DIR:sprout_lua> "${SPROUT_PRELOAD}")
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 300 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+add_test(NAME cli_signals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signals.sh $<TARGET_FILE:sprout_cli>)
+set_tests_properties(cli_signals PROPERTIES TIMEOUT 300 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
 # The layout is the architecture: the Lua binding and the CLI include only
 # the public header (and Lua's); lib/ is not on their include path either.

@@ -156,8 +156,9 @@ else
   echo "FAIL threads: 1 and 2 threads differ (or the run failed)"; fails=$((fails+1))
 fi
 
-# Ctrl-C: the run stops at the next step boundary, exits non-zero, and the
-# series on disk is complete and valid
+# Ctrl-C: the run stops at the next step boundary, the process ends as
+# killed by SIGINT (status 130, so that a shell loop around it stops too),
+# and the series on disk is complete and valid
 cat > long.lua <<'EOM'
 local sprout = require "sprout"
 return {
@@ -172,11 +173,28 @@ for i in $(seq 1 100); do [ -f o8/long-000002.vtu ] && break; sleep 0.1; done
 kill -INT $pid
 wait $pid
 rc=$?
-if [ $rc -ne 0 ] && [ $rc -lt 128 ] && grep -q "interrupted after step" long.err && ! ls o8 | grep -q '\.tmp$' \
+if [ $rc -eq 130 ] && grep -Eq "interrupted (after|at) step" long.err && ! ls o8 | grep -q '\.tmp$' \
    && tail -n 1 o8/long.pvd | grep -q '</VTKFile>' && [ "$(grep -c '<DataSet' o8/long.pvd)" -eq "$(ls o8/*.vtu | wc -l)" ]; then
   echo "ok   interrupt: $(head -n1 long.err); $(ls o8/*.vtu | wc -l) stages, all indexed"; pass=$((pass+1))
 else
   echo "FAIL interrupt (rc $rc)"; cat long.err; ls o8; fails=$((fails+1))
+fi
+
+# `sprout run` sandboxes the model unless --trusted; the limits are options
+H=$SRC/tests/lua/hostile
+expect_fail sandbox_os "os_execute\.lua:3: attempt to index a nil value \(global 'os'\)" "$SPROUT" run "$H/os_execute.lua" -o sb1
+if "$SPROUT" run "$H/os_execute.lua" -o sb2 --trusted --steps 1 > sb2.out 2>&1; then
+  echo "ok   trusted: os_execute.lua runs with --trusted"; pass=$((pass+1))
+else
+  echo "FAIL trusted: os_execute.lua with --trusted"; cat sb2.out; fails=$((fails+1))
+fi
+expect_fail instruction_limit '^sprout: step 2: interaction function exceeded the instruction limit of 1000000 \(option lua_instruction_limit\)' \
+  "$SPROUT" run "$H/loop.lua" -o sb3 --set lua_instruction_limit=1e6
+expect_fail bad_limit "--set: option lua_memory_mib: want a number >= 0, got 'lots'" "$SPROUT" run plain.lua -o sb4 --set lua_memory_mib=lots
+if "$SPROUT" options | grep -q '^lua_instruction_limit  *1000000000 ' && "$SPROUT" options | grep -q '^lua_memory_mib  *2048 '; then
+  echo "ok   options: lists the Lua limits"; pass=$((pass+1))
+else
+  echo "FAIL options: the Lua limits are not listed"; "$SPROUT" options; fails=$((fails+1))
 fi
 
 # the REPL: expressions print, multi-line chunks continue

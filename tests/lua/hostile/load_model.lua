@@ -1,0 +1,3 @@
+-- loads another script, which would run unsandboxed
+local sprout = require "sprout"
+return sprout.load_model("other.lua")

@@ -1,0 +1,3 @@
+-- lifts its own limits
+local sprout = require "sprout"
+return { mesh = sprout.cube { divisions = 2 }, options = { lua_instruction_limit = 0 } }
