@@ -1261,10 +1261,18 @@ static void signals_leave(signal_scope *s)
 }
 
 /* lua_pcall under the limits: the outermost limited call gets the full
- * instruction budget. */
+ * instruction budget; a hook of the host's (a profiler's) is put back
+ * after it, and is left alone when there is no instruction limit. */
 static int limited_pcall(lua_State *L, lctx *c, int nargs, int nres, int msgh)
 {
-    if (c->limited++ == 0) {
+    lua_Hook old = NULL;
+    int old_mask = 0, old_count = 0, outer = c->limited++ == 0;
+    if (outer) {
+        old = lua_gethook(L);
+        old_mask = lua_gethookmask(L);
+        old_count = lua_gethookcount(L);
+        if (old == limit_hook) /* ours, left by a signal: not the host's */
+            old = NULL, old_mask = old_count = 0;
         c->remaining = c->instr_limit;
         c->exceeded = c->interrupted = 0;
         if (c->alloc)
@@ -1277,10 +1285,14 @@ static int limited_pcall(lua_State *L, lctx *c, int nargs, int nres, int msgh)
         }
     }
     int status = lua_pcall(L, nargs, nres, msgh);
-    if (--c->limited == 0) {
-        lua_sethook(L, NULL, 0, 0);
+    if (outer) {
+        c->limited = 0;
+        if (lua_gethook(L) == limit_hook)
+            lua_sethook(L, old, old_mask, old_count);
         if (c->interrupted)
             g_pending = 0; /* delivered */
+    } else {
+        c->limited--;
     }
     return status;
 }
@@ -1642,15 +1654,18 @@ static int l_run(lua_State *L)
     int quiet = lua_toboolean(L, -1);
     lctx *c = check_not_running(L, "run");
     sprout_ctx *ctx = c->ctx;
-    char *dir = strdup(outdir), *prev_dir = c->outdir;
-    if (!dir)
-        return luaL_error(L, "run: out of memory");
     interaction_ud ud = {L, c, LUA_NOREF, LUA_NOREF};
     if (have) {
         lua_pushvalue(L, fn_idx);
         ud.fn_ref = luaL_ref(L, LUA_REGISTRYINDEX);
         lua_pushvalue(L, mesh_idx);
         ud.mesh_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    }
+    char *dir = strdup(outdir), *prev_dir = c->outdir;
+    if (!dir) {
+        luaL_unref(L, LUA_REGISTRYINDEX, ud.fn_ref);
+        luaL_unref(L, LUA_REGISTRYINDEX, ud.mesh_ref);
+        return luaL_error(L, "run: out of memory");
     }
     if (!quiet)
         sprout_set_log(ctx, log_to_stdout, NULL);

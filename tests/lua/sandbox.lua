@@ -177,6 +177,10 @@ raises(function() sprout.mesh_from_arrays({ 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1 }
        "tets%[4%] = 4294967297 out of range 1..4", "connectivity beyond int")
 raises(function() sprout.cube { divisions = 2 ^ 32 + 2 } end, "'divisions' = 4294967298 out of range", "divisions beyond int")
 raises(function() sprout.sphere { resolution = 0 / 0 } end, "'resolution' must be an integer, got [-]?nan", "NaN resolution")
+-- their own metatables back, so that the mesh and the file are freed (a
+-- mesh left with the view's would leak: it is the script's doing)
+debug.setmetatable(m2, mesh_mt)
+debug.setmetatable(tf, debug.getmetatable(io.stdout)); tf:close()
 collectgarbage(); collectgarbage() -- the forged objects' finalizers run (and refuse) here
 print("ok   userdata         forged and swapped userdata, freed meshes, reentrant steps: errors, no crash")
 
