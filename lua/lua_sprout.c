@@ -1387,7 +1387,7 @@ static int l_call_limited(lua_State *L)
     if (status != LUA_OK) {
         char cause[160];
         if (*limit_cause(c, status, cause, sizeof cause))
-            return luaL_error(L, "%s %s", what, cause);
+            lua_pushfstring(L, "%s %s", what, cause); /* no position: what names it */
         return lua_error(L);
     }
     return lua_gettop(L) - base;

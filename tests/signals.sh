@@ -4,7 +4,8 @@
 # signal (status 128 + n), the .pvd is valid and lists exactly the .vtu
 # files there, each complete, and no temporary file is left, wherever the
 # signal lands (in a stage write, a solve, the rule, or before the handlers
-# are installed). A rule stuck in a Lua loop stops at the first Ctrl-C.
+# are installed). A rule, or a model's top level, stuck in a Lua loop stops
+# at the first Ctrl-C.
 # usage: signals.sh SPROUT
 set -u
 SPROUT=$1
@@ -88,6 +89,26 @@ else
     echo "ok   stuck rule: $(head -n1 s.err); stages 0-1 kept"; pass=$((pass+1))
   else
     echo "FAIL stuck rule: status $rc (want 130); $why"; cat s.err; ls s; fails=$((fails+1))
+  fi
+fi
+
+# ... and one stuck in its top level, before any run
+printf 'local sprout = require "sprout"\nwhile true do end\n' > top.lua
+"$SPROUT" run top.lua -o tp --set lua_instruction_limit=0 > tp.out 2> tp.err &
+pid=$!
+sleep 0.5
+kill -INT $pid
+for i in $(seq 1 100); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+if kill -0 $pid 2>/dev/null; then
+  kill -KILL $pid; wait $pid
+  echo "FAIL stuck top level: still running 10 s after SIGINT"; fails=$((fails+1))
+else
+  wait $pid
+  rc=$?
+  if [ $rc -eq 130 ] && grep -q "top\.lua: the model's top level interrupted" tp.err; then
+    echo "ok   stuck top level: $(head -n1 tp.err)"; pass=$((pass+1))
+  else
+    echo "FAIL stuck top level: status $rc (want 130)"; cat tp.err; fails=$((fails+1))
   fi
 fi
 

@@ -53,6 +53,8 @@ refused("loop", "^step 2: interaction function exceeded the instruction limit of
         { set = LIMIT, steps = 3 })
 refused("memory_bomb", "^step 1: interaction function exceeded the Lua memory limit of 64 MiB %(option lua_memory_mib%)$",
         { set = MEM })
+refused("top_loop", "^[^:]*top_loop%.lua: the model's top level exceeded the instruction limit of 10000000 %(option lua_instruction_limit%)",
+        { set = LIMIT })
 refused("own_limits", "option lua_instruction_limit: a sandboxed model cannot change its own limits")
 refused("own_limits_call", "option lua_memory_mib: a sandboxed model cannot change its own limits")
 refused("finalizer", "__gc metamethods are not allowed in a sandboxed model")
