@@ -81,7 +81,10 @@ add_library(sprout SHARED $<TARGET_OBJECTS:sprout_obj>)
 add_library(sprout_static STATIC $<TARGET_OBJECTS:sprout_obj>)
 set_target_properties(sprout PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                       LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/sprout.map)
-target_link_options(sprout PRIVATE "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/sprout.map")
+# nodelete: a host that dlcloses the library must not unmap the code its
+# thread pools (OpenMP's, OpenBLAS's) are still waiting in
+target_link_options(sprout PRIVATE "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/sprout.map"
+                    "LINKER:-z,nodelete")
 set_target_properties(sprout_static PROPERTIES OUTPUT_NAME sprout)
 add_library(sprout::sprout ALIAS sprout)
 add_library(sprout::sprout_static ALIAS sprout_static)

@@ -31,8 +31,12 @@ set_target_properties(sprout_lua PROPERTIES OUTPUT_NAME sprout PREFIX ""
                       INSTALL_RPATH "$ORIGIN/../.."
                       LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/lua_module.map)
 target_link_libraries(sprout_lua PRIVATE sprout)
+# nodelete: the engine's thread pools (OpenMP's, OpenBLAS's) outlive the
+# Lua state; unmapping their code when lua_close unloads the module would
+# crash the threads still waiting in it
 target_link_options(sprout_lua PRIVATE
-                    "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/lua_module.map")
+                    "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/lua_module.map"
+                    "LINKER:-z,nodelete")
 
 # the sprout executable, at build/sprout
 add_executable(sprout_cli cli.c cli_render.c $<TARGET_OBJECTS:sprout_lua_obj>)

@@ -16,38 +16,17 @@
 
 #include "sprout.h"
 
-/* The binding's handles (lua_sprout.c): a mesh userdata is a pointer to
- * the mesh under metatable "sprout.mesh", with the context userdata as
- * its user value; the context lives in the registry. */
+/* The binding's handles, defined in lua_sprout.c (with the tags that make
+ * them unforgeable, and the sandbox's confinement of output paths). */
+sprout_ctx *sprout_lua_ctx(lua_State *L);
+sprout_mesh *sprout_lua_check_mesh(lua_State *L, int i);
+int sprout_lua_mesh_confined(lua_State *L, int i);
+sprout_mesh **sprout_lua_new_mesh(lua_State *L);
+const char *sprout_lua_writer_path(lua_State *L, int mesh, int path, const char *what);
 #define MESH_MT "sprout.mesh"
-#define CTX_MT "sprout.context"
-#define CTX_KEY "sprout.ctx.instance"
-
-static sprout_ctx *ctx_of(lua_State *L)
-{
-    lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
-    sprout_ctx **c = luaL_checkudata(L, -1, CTX_MT);
-    lua_pop(L, 1);
-    return *c;
-}
-
-static sprout_mesh *mesh_arg(lua_State *L, int i)
-{
-    sprout_mesh **m = luaL_checkudata(L, i, MESH_MT);
-    if (!*m)
-        luaL_error(L, "mesh has been destroyed");
-    return *m;
-}
-
-static sprout_mesh **push_mesh(lua_State *L)
-{
-    sprout_mesh **m = lua_newuserdatauv(L, sizeof *m, 1);
-    *m = NULL;
-    luaL_setmetatable(L, MESH_MT);
-    lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
-    lua_setiuservalue(L, -2, 1);
-    return m;
-}
+#define ctx_of sprout_lua_ctx
+#define mesh_arg sprout_lua_check_mesh
+#define push_mesh sprout_lua_new_mesh
 
 /* ------------------------------------------------------------ options */
 
@@ -261,7 +240,9 @@ static int m_render(lua_State *L)
     sprout_mesh *m = mesh_arg(L, 1);
     luaL_checktype(L, 2, LUA_TTABLE);
     lua_getfield(L, 2, "path");
-    const char *path = luaL_checkstring(L, -1);
+    luaL_checkstring(L, -1);
+    /* a sandboxed model's picture goes inside the run's output directory */
+    const char *path = sprout_lua_writer_path(L, 1, -1, "m:render");
     sprout_render_opts o;
     read_opts(L, 2, m, &o);
     sprout_ctx *ctx = ctx_of(L);
@@ -279,6 +260,8 @@ static int m_render(lua_State *L)
 static int m_show(lua_State *L)
 {
     sprout_mesh *m = mesh_arg(L, 1);
+    if (sprout_lua_mesh_confined(L, 1)) /* it starts a program */
+        return luaL_error(L, "m:show: not available in a sandboxed model (use m:render)");
     if (lua_isnoneornil(L, 2)) {
         lua_settop(L, 1);
         lua_newtable(L);
