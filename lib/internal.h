@@ -137,11 +137,27 @@ void sp_options_defaults(sp_options *o);
 #define SP_OPT(ctx, k) ((ctx)->opt.v[(k)])
 
 /* mesh (lib/mesh.c) */
-/* Take ownership of x (3*nv) and conn (type*ne); checks volumes, builds
- * topology and the role fields. On failure frees them. */
+/* Take ownership of x (3*nv) and conn (type*ne); validates them
+ * (sp_mesh_validate), builds topology and the role fields. On failure
+ * frees them. */
 int sp_mesh_create(sprout_ctx *ctx, int type, int nv, double *x, int ne, int *conn,
                    sprout_mesh **out);
 int sp_mesh_build_topology(sprout_ctx *ctx, sprout_mesh *m);
+/* Largest |coordinate| a mesh may have: products of three coordinate
+ * differences (volumes) and sums of squared edges stay finite. */
+#define SP_COORD_MAX 1e100
+/* What sp_mesh_validate refused: the elements and the vertex it names
+ * (0-based, -1 where none), so a reader can add its own line numbers. */
+typedef struct sp_mesh_fault { int elem[2], vert; } sp_mesh_fault;
+/* Refuse arrays that cannot be solved: coordinates not finite or beyond
+ * SP_COORD_MAX, vertex indices out of range, elements of non-positive
+ * volume, a face shared by more than two tetrahedra or by two on the same
+ * side of it, unused vertices, a vertex whose tetrahedra are not one
+ * face-connected fan (pieces joined at a vertex or an edge), and pieces
+ * not connected through faces. O(n) except for sorting each vertex's
+ * faces. fault may be NULL. */
+int sp_mesh_validate(sprout_ctx *ctx, int type, int nv, const double *x, int ne,
+                     const int *conn, sp_mesh_fault *fault);
 int sp_mesh_add_set(sprout_ctx *ctx, sprout_mesh *m, const char *name, int n,
                     const int *verts);
 /* Add element set `name` holding elems (n element indices, each in

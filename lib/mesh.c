@@ -2,8 +2,10 @@
  * mesh.c: the mesh object: vertices, elements, topology (surface triangles
  * and surface vertices), named vertex and element sets, constraints, per-element data,
  * and the element measures (volume, mean-ratio quality, dihedral angles).
- * FORMULATION section 1: every element has positive volume.
+ * Every mesh created (generators, arrays, .msh files) is validated first:
+ * positive volumes, bounded coordinates, a solid connected through faces.
  */
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -126,6 +128,277 @@ done:
     return rc;
 }
 
+/* ------------------------------------------------------------ validation */
+
+/* Union-find with path halving; p[i] == i for a root. */
+static int uf_find(int *p, int i)
+{
+    while (p[i] != i) {
+        p[i] = p[p[i]];
+        i = p[i];
+    }
+    return i;
+}
+
+static void uf_union(int *p, int a, int b)
+{
+    a = uf_find(p, a);
+    b = uf_find(p, b);
+    if (a != b) /* the smaller index stays the root: the result is deterministic */
+        p[a > b ? a : b] = a < b ? a : b;
+}
+
+/* One face of a tetrahedron, filed under its smallest vertex: the other two
+ * (sorted) as the key, the face 4e+k, and which way it turns. */
+typedef struct { unsigned long long key; int face, turn; } vface;
+
+static int cmp_vface(const void *pa, const void *pb)
+{
+    const vface *a = pa, *b = pb;
+    if (a->key != b->key)
+        return a->key < b->key ? -1 : 1;
+    return (a->face > b->face) - (a->face < b->face);
+}
+
+static void fault_set(sp_mesh_fault *f, int e0, int e1, int v)
+{
+    if (f) {
+        f->elem[0] = e0;
+        f->elem[1] = e1;
+        f->vert = v;
+    }
+}
+
+/* Outward faces: each tetrahedron's face k, smallest vertex first. turn is
+ * 1 when the outward cycle, started at its smallest vertex, visits the
+ * smaller of the other two next; two tetrahedra on opposite sides of a
+ * face see it with opposite turns. Faces are bucketed by smallest vertex
+ * (off[v]..off[v+1]) and sorted inside each bucket, so equal faces are
+ * adjacent. */
+static int sorted_faces(sprout_ctx *ctx, int nv, int ne, const int *conn, vface **pf,
+                        int **poff)
+{
+    int *off = calloc((size_t)nv + 1, sizeof *off);
+    vface *f = malloc((size_t)4 * ne * sizeof *f);
+    if (!off || !f) {
+        free(off);
+        free(f);
+        return sp_error(ctx, SPROUT_ENOMEM, "out of memory checking the mesh");
+    }
+    for (int e = 0; e < ne; e++)
+        for (int k = 0; k < 4; k++) {
+            int c[3];
+            for (int j = 0; j < 3; j++)
+                c[j] = conn[4 * e + TET_FACE[k][j]];
+            int m = c[0] < c[1] ? (c[0] < c[2] ? 0 : 2) : (c[1] < c[2] ? 1 : 2);
+            off[c[m] + 1]++;
+        }
+    for (int v = 0; v < nv; v++)
+        off[v + 1] += off[v];
+    int *fill = malloc((size_t)nv * sizeof *fill);
+    if (!fill) {
+        free(off);
+        free(f);
+        return sp_error(ctx, SPROUT_ENOMEM, "out of memory checking the mesh");
+    }
+    memcpy(fill, off, (size_t)nv * sizeof *fill);
+    for (int e = 0; e < ne; e++)
+        for (int k = 0; k < 4; k++) {
+            int c[3];
+            for (int j = 0; j < 3; j++)
+                c[j] = conn[4 * e + TET_FACE[k][j]];
+            int m = c[0] < c[1] ? (c[0] < c[2] ? 0 : 2) : (c[1] < c[2] ? 1 : 2);
+            int p = c[(m + 1) % 3], q = c[(m + 2) % 3];
+            vface *o = &f[fill[c[m]]++];
+            int lo = p < q ? p : q, hi = p < q ? q : p;
+            o->key = (unsigned long long)lo << 32 | (unsigned)hi;
+            o->face = 4 * e + k;
+            o->turn = p < q;
+        }
+    free(fill);
+    for (int v = 0; v < nv; v++) {
+        vface *b = f + off[v];
+        int n = off[v + 1] - off[v];
+        if (n > 24) {
+            qsort(b, (size_t)n, sizeof *b, cmp_vface);
+            continue;
+        }
+        for (int i = 1; i < n; i++) /* buckets hold a few dozen faces at most */
+            for (int j = i; j > 0 && cmp_vface(&b[j - 1], &b[j]) > 0; j--) {
+                vface t = b[j];
+                b[j] = b[j - 1];
+                b[j - 1] = t;
+            }
+    }
+    *pf = f;
+    *poff = off;
+    return SPROUT_OK;
+}
+
+static int local_index(const int *c, int v)
+{
+    for (int k = 0; k < 4; k++)
+        if (c[k] == v)
+            return k;
+    return -1;
+}
+
+/* The face-graph checks of sp_mesh_validate (tetrahedra whose vertices are
+ * in range and whose volumes are positive). */
+static int validate_faces(sprout_ctx *ctx, int nv, int ne, const int *conn,
+                          sp_mesh_fault *fault)
+{
+    vface *f = NULL;
+    int *off = NULL;
+    int rc = sorted_faces(ctx, nv, ne, conn, &f, &off);
+    if (rc)
+        return rc;
+    /* corner 4e+k (vertex conn[4e+k] of element e) is joined to the corner of
+     * the same vertex in each face neighbour: one class per fan */
+    int *corner = malloc((size_t)4 * ne * sizeof *corner);
+    int *piece = malloc((size_t)ne * sizeof *piece);
+    int *fans = calloc((size_t)nv, sizeof *fans);
+    if (!corner || !piece || !fans) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory checking the mesh");
+        goto done;
+    }
+    for (int i = 0; i < 4 * ne; i++)
+        corner[i] = i;
+    for (int e = 0; e < ne; e++)
+        piece[e] = e;
+    for (int v = 0; v < nv; v++) {
+        for (int i = off[v]; i < off[v + 1];) {
+            int j = i + 1;
+            while (j < off[v + 1] && f[j].key == f[i].key)
+                j++;
+            int e0 = f[i].face / 4, e1 = f[i + 1 < j ? i + 1 : i].face / 4;
+            int a = v, b = (int)(f[i].key >> 32), c = (int)(f[i].key & 0xffffffffu);
+            if (j - i > 2) {
+                fault_set(fault, e0, e1, -1);
+                rc = sp_error(ctx, SPROUT_EMESH,
+                              "face (%d %d %d) is shared by %d elements (%d, %d and %d among "
+                              "them; 0-based): elements overlap", a, b, c, j - i, e0, e1,
+                              f[i + 2].face / 4);
+                goto done;
+            }
+            if (j - i == 2) {
+                if (f[i].turn == f[i + 1].turn) {
+                    fault_set(fault, e0, e1, -1);
+                    rc = sp_error(ctx, SPROUT_EMESH,
+                                  "elements %d and %d (0-based) overlap: both lie on the same "
+                                  "side of their shared face (%d %d %d)", e0, e1, a, b, c);
+                    goto done;
+                }
+                uf_union(piece, e0, e1);
+                const int *c0 = conn + 4 * e0, *c1 = conn + 4 * e1;
+                const int fv[3] = {a, b, c};
+                for (int k = 0; k < 3; k++)
+                    uf_union(corner, 4 * e0 + local_index(c0, fv[k]),
+                             4 * e1 + local_index(c1, fv[k]));
+            }
+            i = j;
+        }
+    }
+    for (int i = 0; i < 4 * ne; i++)
+        if (uf_find(corner, i) == i)
+            fans[conn[i]]++;
+    for (int v = 0; v < nv; v++) {
+        if (fans[v] == 0) {
+            fault_set(fault, -1, -1, v);
+            rc = sp_error(ctx, SPROUT_EMESH, "vertex %d (0-based) belongs to no element", v);
+            goto done;
+        }
+        if (fans[v] == 1)
+            continue;
+        /* two corners of v in different fans, for the message */
+        int first = -1, other = -1;
+        for (int i = 0; i < 4 * ne && other < 0; i++)
+            if (conn[i] == v) {
+                if (first < 0)
+                    first = i;
+                else if (uf_find(corner, i) != uf_find(corner, first))
+                    other = i;
+            }
+        fault_set(fault, first / 4, other / 4, v);
+        rc = sp_error(ctx, SPROUT_EMESH,
+                      "vertex %d joins %d groups of elements that share no face around it "
+                      "(elements %d and %d are in different ones; 0-based): pieces touching "
+                      "at a vertex or an edge are not a solid", v, fans[v], first / 4,
+                      other / 4);
+        goto done;
+    }
+    int npieces = 0, second = -1;
+    for (int e = 0; e < ne; e++)
+        if (uf_find(piece, e) == e) {
+            npieces++;
+            if (e > 0 && second < 0)
+                second = e;
+        }
+    if (npieces > 1) {
+        int size0 = 0;
+        for (int e = 0; e < ne; e++)
+            size0 += uf_find(piece, e) == 0;
+        fault_set(fault, 0, second, -1);
+        rc = sp_error(ctx, SPROUT_EMESH,
+                      "mesh has %d disconnected pieces (element 0 is in one of %d elements, "
+                      "element %d in another; 0-based): sprout needs one connected body",
+                      npieces, size0, second);
+    }
+done:
+    free(f);
+    free(off);
+    free(corner);
+    free(piece);
+    free(fans);
+    return rc;
+}
+
+int sp_mesh_validate(sprout_ctx *ctx, int type, int nv, const double *x, int ne,
+                     const int *conn, sp_mesh_fault *fault)
+{
+    fault_set(fault, -1, -1, -1);
+    if (type != SPROUT_T4 && type != SPROUT_P6)
+        return sp_error(ctx, SPROUT_EINVAL, "unknown element type %d", type);
+    if (type != SPROUT_T4)
+        return sp_error(ctx, SPROUT_EINVAL, "prism (P6) meshes are not supported yet");
+    if (nv < type || ne < 1)
+        return sp_error(ctx, SPROUT_EMESH,
+                        "mesh needs at least one element (got %d vertices, %d elements)", nv, ne);
+    if (ne > INT_MAX / 6)
+        return sp_error(ctx, SPROUT_EMESH, "mesh has %d elements, more than the %d supported",
+                        ne, INT_MAX / 6);
+    for (int i = 0; i < 3 * nv; i++) {
+        if (!isfinite(x[i])) {
+            fault_set(fault, -1, -1, i / 3);
+            return sp_error(ctx, SPROUT_ENAN, "vertex %d (0-based) has a non-finite coordinate",
+                            i / 3);
+        }
+        if (fabs(x[i]) > SP_COORD_MAX) {
+            fault_set(fault, -1, -1, i / 3);
+            return sp_error(ctx, SPROUT_EMESH,
+                            "vertex %d (0-based) has coordinate %g, outside [-%g, %g]", i / 3,
+                            x[i], SP_COORD_MAX, SP_COORD_MAX);
+        }
+    }
+    for (int e = 0; e < ne; e++) {
+        const int *c = conn + (size_t)type * e;
+        for (int k = 0; k < type; k++)
+            if (c[k] < 0 || c[k] >= nv) {
+                fault_set(fault, e, -1, -1);
+                return sp_error(ctx, SPROUT_EMESH,
+                                "element %d (0-based) refers to vertex %d, but there are %d "
+                                "vertices", e, c[k], nv);
+            }
+        double V = sp_tet_volume(&x[3 * c[0]], &x[3 * c[1]], &x[3 * c[2]], &x[3 * c[3]]);
+        if (!(V > 0)) {
+            fault_set(fault, e, -1, -1);
+            return sp_error(ctx, SPROUT_EMESH, "element %d (0-based) has non-positive volume %g",
+                            e, V);
+        }
+    }
+    return validate_faces(ctx, nv, ne, conn, fault);
+}
+
 static void free_outputs(sprout_mesh *m)
 {
     free(m->out_G);
@@ -200,32 +473,8 @@ int sp_mesh_create(sprout_ctx *ctx, int type, int nv, double *x, int ne, int *co
     m->ne = ne;
     m->x = x;
     m->conn = conn;
-    if (type != SPROUT_T4 && type != SPROUT_P6) {
-        rc = sp_error(ctx, SPROUT_EINVAL, "unknown element type %d", type);
+    if ((rc = sp_mesh_validate(ctx, type, nv, x, ne, conn, NULL)))
         goto fail;
-    }
-    if (nv < type || ne < 1) {
-        rc = sp_error(ctx, SPROUT_EMESH, "mesh needs at least one element (got %d vertices, %d elements)", nv, ne);
-        goto fail;
-    }
-    for (int i = 0; i < 3 * nv; i++)
-        if (!isfinite(x[i])) {
-            rc = sp_error(ctx, SPROUT_ENAN, "vertex %d has a non-finite coordinate", i / 3);
-            goto fail;
-        }
-    for (int e = 0; e < ne; e++) {
-        for (int k = 0; k < type; k++)
-            if (conn[type * e + k] < 0 || conn[type * e + k] >= nv) {
-                rc = sp_error(ctx, SPROUT_EMESH, "element %d refers to vertex %d, but there are %d vertices",
-                              e, conn[type * e + k], nv);
-                goto fail;
-            }
-        double V = sprout_mesh_element_volume(m, e);
-        if (!(V > 0)) {
-            rc = sp_error(ctx, SPROUT_EMESH, "element %d has non-positive volume %g", e, V);
-            goto fail;
-        }
-    }
     m->x0 = malloc((size_t)3 * nv * sizeof *m->x0);
     m->resid = calloc((size_t)9 * ne * sp_element_nqp(type), sizeof *m->resid);
     if (!m->x0 || !m->resid) {
