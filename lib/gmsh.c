@@ -16,7 +16,12 @@
  * listing, in every group of each listing.
  *
  * The file is read line by line (Gmsh writes one record per line) and every
- * error message names the file and, where one applies, the line.
+ * error message names the file and, where one applies, the line. Nothing
+ * read from the file is trusted before the data behind it: a count is
+ * refused when the bytes left in the file cannot hold that many records,
+ * and physical-group memberships are capped per byte read, so memory and
+ * time stay proportional to the file's size. Groups, entities and names are
+ * found through hash tables, so many groups cost no more than many elements.
  */
 #include <ctype.h>
 #include <errno.h>
@@ -62,9 +67,15 @@ typedef struct {
     int *v;           /* node ids (positions in tag order), may repeat */
     int nt, capt;
     int *t;           /* dimension 3: the tetrahedra (indices in tconn), may repeat */
+    const char *name; /* set in build(): from $PhysicalNames or gen */
+    char gen[32];     /* "physical_<tag>" */
 } group;
 
 typedef struct { int dim; long tag; char *name; } physname;
+
+/* Open-addressing map from (dimension, tag) to an index; val -1 = empty. */
+typedef struct { long long tag; int dim, val; } kslot;
+typedef struct { kslot *s; size_t cap, n; } keymap;
 
 typedef struct {
     int dim;
@@ -80,6 +91,9 @@ typedef struct {
     char *buf;
     size_t cap;
     long line;        /* number of the line in buf (1-based) */
+    long long fsize;  /* size of the file in bytes, -1 if unknown */
+    long long nread;  /* bytes read so far */
+    long long members; /* group memberships stored so far (with repeats) */
     char *p;          /* cursor in buf */
     int v4;           /* 1 for format 4.1, 0 for 2.x */
 
@@ -99,11 +113,21 @@ typedef struct {
 
     int ngroups, capgroups;
     group *groups;
+    keymap gmap;      /* (dim, tag) -> group */
     int nnames, capnames;
     physname *names;
+    keymap nmap;      /* (dim, tag) -> first non-empty name */
     int nent, capent;
     entity *ents;
+    keymap emap;      /* (dim, tag) -> entity */
 } parser;
+
+/* A physical group may hold this many memberships (a node or a tetrahedron
+ * in a group, counted with repeats) per byte of the file read so far. A
+ * 4.1 file puts every element of an entity into each of the entity's
+ * groups, so without a cap a few kilobytes could ask for gigabytes. */
+#define MEMBERS_PER_BYTE 32
+#define MEMBERS_FREE (1 << 16)
 
 static int grow(parser *P, void *pp, int *cap, int need, size_t elsize)
 {
@@ -122,6 +146,62 @@ static int grow(parser *P, void *pp, int *cap, int need, size_t elsize)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
     *p = q;
     *cap = (int)nc;
+    return SPROUT_OK;
+}
+
+static size_t key_hash(int dim, long long tag)
+{
+    unsigned long long h = (unsigned long long)tag * 4u + (unsigned)dim;
+    h ^= h >> 33; /* the finaliser of MurmurHash3 */
+    h *= 0xff51afd7ed558ccdULL;
+    h ^= h >> 33;
+    h *= 0xc4ceb9fe1a85ec53ULL;
+    h ^= h >> 33;
+    return (size_t)h;
+}
+
+static int keymap_get(const keymap *h, int dim, long long tag)
+{
+    if (!h->cap)
+        return -1;
+    for (size_t i = key_hash(dim, tag) & (h->cap - 1);; i = (i + 1) & (h->cap - 1)) {
+        const kslot *k = &h->s[i];
+        if (k->val < 0)
+            return -1;
+        if (k->dim == dim && k->tag == tag)
+            return k->val;
+    }
+}
+
+/* Map (dim, tag) to val; the key must not be in the map yet. */
+static int keymap_put(parser *P, keymap *h, int dim, long long tag, int val)
+{
+    if (2 * (h->n + 1) > h->cap) { /* at most half full */
+        size_t nc = h->cap ? 2 * h->cap : 64;
+        if (nc > SIZE_MAX / sizeof(kslot))
+            return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
+        kslot *ns = malloc(nc * sizeof *ns);
+        if (!ns)
+            return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
+        for (size_t i = 0; i < nc; i++)
+            ns[i].val = -1;
+        for (size_t j = 0; j < h->cap; j++) {
+            if (h->s[j].val < 0)
+                continue;
+            size_t i = key_hash(h->s[j].dim, h->s[j].tag) & (nc - 1);
+            while (ns[i].val >= 0)
+                i = (i + 1) & (nc - 1);
+            ns[i] = h->s[j];
+        }
+        free(h->s);
+        h->s = ns;
+        h->cap = nc;
+    }
+    size_t i = key_hash(dim, tag) & (h->cap - 1);
+    while (h->s[i].val >= 0)
+        i = (i + 1) & (h->cap - 1);
+    h->s[i] = (kslot){tag, dim, val};
+    h->n++;
     return SPROUT_OK;
 }
 
@@ -147,7 +227,9 @@ static int read_line(parser *P)
                 return 0;
             break;
         }
-        len += strlen(P->buf + len);
+        size_t got = strlen(P->buf + len);
+        len += got;
+        P->nread += (long long)got;
         if (len > 0 && P->buf[len - 1] == '\n')
             break;
         if (len + 1 < P->cap)
@@ -241,6 +323,23 @@ static int get_int(parser *P, long lo, long hi, const char *what, long *out)
     return SPROUT_OK;
 }
 
+/* A count of records read from the file, each of which takes at least
+ * `bytes` bytes of text: refused if the rest of the file cannot hold them,
+ * before anything is allocated for them. */
+static int get_count(parser *P, const char *what, long bytes, long *out)
+{
+    int rc = get_int(P, 0, INT_MAX, what, out);
+    if (rc || P->fsize < 0)
+        return rc;
+    long long left = P->fsize - P->nread;
+    if ((long long)*out > (left + 1) / bytes)
+        return sp_error(P->ctx, SPROUT_EPARSE,
+                        "%s:%ld: %s %ld is more than the %lld bytes left in the file can "
+                        "hold (at least %ld bytes each)", P->path, P->line, what, *out,
+                        left < 0 ? 0 : left, bytes);
+    return SPROUT_OK;
+}
+
 static int get_num(parser *P, double *out)
 {
     const char *s;
@@ -310,12 +409,14 @@ static int node_id(parser *P, long long tag, int *id)
 
 static int find_group(parser *P, int dim, long tag, group **out)
 {
-    for (int i = P->ngroups - 1; i >= 0; i--)
-        if (P->groups[i].dim == dim && P->groups[i].tag == tag) {
-            *out = &P->groups[i];
-            return SPROUT_OK;
-        }
+    int i = keymap_get(&P->gmap, dim, tag);
+    if (i >= 0) {
+        *out = &P->groups[i];
+        return SPROUT_OK;
+    }
     int rc = grow(P, &P->groups, &P->capgroups, P->ngroups + 1, sizeof(group));
+    if (!rc)
+        rc = keymap_put(P, &P->gmap, dim, tag, P->ngroups);
     if (rc)
         return rc;
     group *g = &P->groups[P->ngroups++];
@@ -326,10 +427,25 @@ static int find_group(parser *P, int dim, long tag, group **out)
     return SPROUT_OK;
 }
 
+/* Count n more group memberships against the cap. */
+static int add_members(parser *P, int n)
+{
+    P->members += n;
+    if (P->members > MEMBERS_FREE + MEMBERS_PER_BYTE * P->nread)
+        return sp_error(P->ctx, SPROUT_EPARSE,
+                        "%s:%ld: physical groups hold %lld memberships after %lld bytes, more "
+                        "than the %d per byte allowed (an entity in very many groups?)",
+                        P->path, P->line, P->members, P->nread, MEMBERS_PER_BYTE);
+    return SPROUT_OK;
+}
+
 static int group_add(parser *P, group *g, const int *ids, int n)
 {
     if (g->n > INT_MAX - n)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: physical group too large", P->path);
+    int rc0 = add_members(P, n);
+    if (rc0)
+        return rc0;
     int rc = grow(P, &g->v, &g->cap, g->n + n, sizeof(int));
     if (rc)
         return rc;
@@ -340,10 +456,8 @@ static int group_add(parser *P, group *g, const int *ids, int n)
 
 static const entity *find_entity(const parser *P, int dim, long tag)
 {
-    for (int i = 0; i < P->nent; i++)
-        if (P->ents[i].dim == dim && P->ents[i].tag == tag)
-            return &P->ents[i];
-    return NULL;
+    int i = keymap_get(&P->emap, dim, tag);
+    return i >= 0 ? &P->ents[i] : NULL;
 }
 
 /* -------------------------------------------------------------- sections */
@@ -353,7 +467,7 @@ static int read_physical_names(parser *P)
     long n;
     int rc = need_line(P, "$PhysicalNames");
     if (!rc)
-        rc = get_int(P, 0, INT_MAX, "number of physical names", &n);
+        rc = get_count(P, "number of physical names", 7, &n); /* 0 1 "" */
     if (!rc)
         rc = end_of_line(P);
     for (long i = 0; !rc && i < n; i++) {
@@ -384,7 +498,11 @@ static int read_physical_names(parser *P)
         }
         memcpy(name, P->p + 1, len);
         name[len] = '\0';
+        if (len && keymap_get(&P->nmap, (int)dim, tag) < 0) /* the first name counts */
+            rc = keymap_put(P, &P->nmap, (int)dim, tag, P->nnames);
         P->names[P->nnames++] = (physname){(int)dim, tag, name};
+        if (rc)
+            break;
         P->p = q + 1;
         rc = end_of_line(P);
     }
@@ -399,7 +517,7 @@ static int read_entities(parser *P)
     long count[4];
     int rc = need_line(P, "$Entities");
     for (int d = 0; !rc && d < 4; d++)
-        rc = get_int(P, 0, INT_MAX, "number of entities", &count[d]);
+        rc = get_count(P, "number of entities", 10, &count[d]); /* tag, box, nphys */
     for (int d = 0; !rc && d < 4; d++) {
         for (long i = 0; !rc && i < count[d]; i++) {
             long tag, nphys;
@@ -410,10 +528,17 @@ static int read_entities(parser *P)
             for (int k = 0; !rc && k < (d == 0 ? 3 : 6); k++)
                 rc = get_num(P, &box);
             if (!rc)
-                rc = get_int(P, 0, INT_MAX, "number of physical tags", &nphys);
+                rc = get_count(P, "number of physical tags", 2, &nphys);
             if (rc || nphys == 0)
                 continue; /* bounding entities are not needed */
+            if (find_entity(P, (int)d, tag)) {
+                rc = sp_error(P->ctx, SPROUT_EPARSE, "%s:%ld: entity %ld of dimension %d "
+                              "defined twice in $Entities", P->path, P->line, tag, d);
+                break;
+            }
             rc = grow(P, &P->ents, &P->capent, P->nent + 1, sizeof(entity));
+            if (!rc)
+                rc = keymap_put(P, &P->emap, d, tag, P->nent);
             if (rc)
                 break;
             entity *e = &P->ents[P->nent];
@@ -461,8 +586,13 @@ static int add_node(parser *P, long long tag)
 static int read_coords(parser *P, int i, int exact)
 {
     int rc = SPROUT_OK;
-    for (int k = 0; !rc && k < 3; k++)
+    for (int k = 0; !rc && k < 3; k++) {
         rc = get_num(P, &P->nx[3 * i + k]);
+        if (!rc && fabs(P->nx[3 * i + k]) > SP_COORD_MAX)
+            rc = sp_error(P->ctx, SPROUT_EMESH, "%s:%ld: coordinate %g of node tag %lld is "
+                          "outside [-%g, %g]", P->path, P->line, P->nx[3 * i + k],
+                          P->ntag[i].tag, SP_COORD_MAX, SP_COORD_MAX);
+    }
     if (!rc && exact)
         rc = end_of_line(P);
     return rc;
@@ -471,7 +601,8 @@ static int read_coords(parser *P, int i, int exact)
 /* Sort the nodes by tag (coordinates follow), refuse duplicate tags. */
 static int finish_nodes(parser *P, long section_line)
 {
-    qsort(P->ntag, (size_t)P->nn, sizeof(tagidx), cmp_tagidx);
+    if (P->nn > 1) /* (ntag is NULL for an empty section) */
+        qsort(P->ntag, (size_t)P->nn, sizeof(tagidx), cmp_tagidx);
     for (int i = 1; i < P->nn; i++)
         if (P->ntag[i].tag == P->ntag[i - 1].tag)
             return sp_error(P->ctx, SPROUT_EPARSE, "%s:%ld: node tag %lld defined twice in $Nodes",
@@ -499,7 +630,7 @@ static int read_nodes(parser *P)
     if (rc)
         return rc;
     if (!P->v4) {
-        rc = get_int(P, 0, INT_MAX, "number of nodes", &n);
+        rc = get_count(P, "number of nodes", 8, &n); /* t x y z */
         if (!rc)
             rc = end_of_line(P);
         for (long i = 0; !rc && i < n; i++) {
@@ -515,9 +646,9 @@ static int read_nodes(parser *P)
     } else {
         long nblocks;
         long long total, minmax;
-        rc = get_int(P, 0, INT_MAX, "number of node blocks", &nblocks);
+        rc = get_count(P, "number of node blocks", 8, &nblocks); /* d t p n */
         if (!rc)
-            rc = get_int(P, 0, INT_MAX, "number of nodes", &n);
+            rc = get_count(P, "number of nodes", 8, &n); /* t, x y z */
         if (!rc)
             rc = get_ll(P, &minmax);
         if (!rc)
@@ -533,7 +664,7 @@ static int read_nodes(parser *P)
             if (!rc)
                 rc = get_int(P, 0, 1, "parametric flag", &param);
             if (!rc)
-                rc = get_int(P, 0, INT_MAX, "number of nodes in block", &nb);
+                rc = get_count(P, "number of nodes in block", 8, &nb);
             if (rc)
                 break;
             int first = P->nn;
@@ -622,7 +753,9 @@ static int add_element(parser *P, long long etag, long type, int dim, const long
         if (!rc)
             rc = group_add(P, g, ids, n);
         if (!rc && tet >= 0 && dim == 3) {
-            rc = grow(P, &g->t, &g->capt, g->nt + 1, sizeof(int));
+            rc = add_members(P, 1);
+            if (!rc)
+                rc = grow(P, &g->t, &g->capt, g->nt + 1, sizeof(int));
             if (!rc)
                 g->t[g->nt++] = tet;
         }
@@ -646,7 +779,7 @@ static int read_elements(parser *P)
     if (rc)
         return rc;
     if (!P->v4) {
-        rc = get_int(P, 0, INT_MAX, "number of elements", &n);
+        rc = get_count(P, "number of elements", 8, &n); /* tag type ntags node */
         if (!rc)
             rc = end_of_line(P);
         for (long i = 0; !rc && i < n; i++) {
@@ -673,9 +806,9 @@ static int read_elements(parser *P)
         long nblocks;
         long long total = 0, minmax;
         long section_line = P->line;
-        rc = get_int(P, 0, INT_MAX, "number of element blocks", &nblocks);
+        rc = get_count(P, "number of element blocks", 8, &nblocks); /* d t type n */
         if (!rc)
-            rc = get_int(P, 0, INT_MAX, "number of elements", &n);
+            rc = get_count(P, "number of elements", 4, &n); /* tag node */
         if (!rc)
             rc = get_ll(P, &minmax);
         if (!rc)
@@ -690,7 +823,7 @@ static int read_elements(parser *P)
             if (!rc)
                 rc = get_int(P, 1, INT_MAX, "element type", &type);
             if (!rc)
-                rc = get_int(P, 0, INT_MAX, "number of elements in block", &nb);
+                rc = get_count(P, "number of elements in block", 4, &nb);
             if (rc)
                 break;
             const entity *e = find_entity(P, (int)dim, etag);
@@ -754,11 +887,11 @@ static int read_format(parser *P)
     rc = need_line(P, "$MeshFormat");
     if (rc)
         return rc;
+    /* the line is exactly "version file-type data-size" */
     n = next_token(P, &s);
     if ((n == 3 && !strncmp(s, "4.1", 3)))
         P->v4 = 1;
-    else if ((n == 1 && s[0] == '2') || (n == 3 && (!strncmp(s, "2.0", 3) ||
-             !strncmp(s, "2.1", 3) || !strncmp(s, "2.2", 3))))
+    else if (n == 3 && !strncmp(s, "2.2", 3))
         P->v4 = 0;
     else
         return sp_error(P->ctx, SPROUT_EPARSE,
@@ -766,14 +899,19 @@ static int read_format(parser *P)
                         P->path, P->line, (int)(n > 20 ? 20 : n), s);
     long ftype, dsize;
     rc = get_int(P, 0, INT_MAX, "file type", &ftype);
-    if (!rc)
-        rc = get_int(P, 0, INT_MAX, "data size", &dsize);
-    if (rc)
-        return rc;
-    if (ftype != 0)
+    if (!rc && ftype != 0)
         return sp_error(P->ctx, SPROUT_EPARSE,
                         "%s:%ld: binary .msh files are not supported; save as ASCII "
                         "(gmsh option Mesh.Binary=0)", P->path, P->line);
+    if (!rc)
+        rc = get_int(P, 0, INT_MAX, "data size", &dsize);
+    if (!rc && dsize != 8)
+        return sp_error(P->ctx, SPROUT_EPARSE, "%s:%ld: data size %ld in $MeshFormat, expected 8",
+                        P->path, P->line, dsize);
+    if (!rc)
+        rc = end_of_line(P);
+    if (rc)
+        return rc;
     return expect_end(P, "MeshFormat");
 }
 
@@ -840,15 +978,6 @@ static int merge_repeated_tets(parser *P, int *uniq, int *ne)
     return SPROUT_OK;
 }
 
-static const char *group_name(const parser *P, const group *g, char *buf, size_t len)
-{
-    for (int i = 0; i < P->nnames; i++)
-        if (P->names[i].dim == g->dim && P->names[i].tag == g->tag && P->names[i].name[0])
-            return P->names[i].name;
-    snprintf(buf, len, "physical_%ld", g->tag);
-    return buf;
-}
-
 /* Named physical groups that no element belongs to still become (empty)
  * sets, so a model can rely on the name. */
 static int add_named_groups(parser *P)
@@ -862,10 +991,166 @@ static int add_named_groups(parser *P)
     return SPROUT_OK;
 }
 
+/* Each group's name: its first non-empty entry in $PhysicalNames, else
+ * "physical_<tag>". Run once the groups array no longer moves. */
+static void name_groups(parser *P)
+{
+    for (int i = 0; i < P->ngroups; i++) {
+        group *g = &P->groups[i];
+        int k = keymap_get(&P->nmap, g->dim, g->tag);
+        if (k >= 0) {
+            g->name = P->names[k].name;
+        } else {
+            snprintf(g->gen, sizeof g->gen, "physical_%ld", g->tag);
+            g->name = g->gen;
+        }
+    }
+}
+
+/* sid[gi]: the set group gi goes into, groups of one name sharing a set,
+ * sets numbered by first appearance (groups with only3 and dimension other
+ * than 3 get -1). *nsets receives the count. Names are hashed (FNV-1a). */
+static int set_ids(parser *P, int only3, int *sid, int *nsets)
+{
+    size_t cap = 16;
+    while (cap < 2 * (size_t)P->ngroups)
+        cap *= 2;
+    int *slot = malloc(cap * sizeof *slot);
+    if (!slot)
+        return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
+    for (size_t i = 0; i < cap; i++)
+        slot[i] = -1;
+    int n = 0;
+    for (int gi = 0; gi < P->ngroups; gi++) {
+        sid[gi] = -1;
+        if (only3 && P->groups[gi].dim != 3)
+            continue;
+        const char *name = P->groups[gi].name;
+        unsigned long long h = 1469598103934665603ULL;
+        for (const unsigned char *c = (const unsigned char *)name; *c; c++)
+            h = (h ^ *c) * 1099511628211ULL;
+        size_t i = (size_t)h & (cap - 1);
+        /* slot holds the first group of each name */
+        while (slot[i] >= 0 && strcmp(P->groups[slot[i]].name, name))
+            i = (i + 1) & (cap - 1);
+        if (slot[i] < 0) {
+            slot[i] = gi;
+            sid[gi] = n++;
+        } else {
+            sid[gi] = sid[slot[i]];
+        }
+    }
+    free(slot);
+    *nsets = n;
+    return SPROUT_OK;
+}
+
+/* The named sets of the mesh: vertex sets from every group (elements'
+ * kept vertices, sorted and unique), element sets from volume groups. */
+static int add_sets(parser *P, sprout_mesh *m, const int *newid, const int *uniq, int elements)
+{
+    int nsets = 0, rc;
+    int *sid = malloc(((size_t)P->ngroups + 1) * sizeof *sid);
+    if (!sid)
+        return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
+    rc = set_ids(P, elements, sid, &nsets);
+    size_t *start = NULL;
+    int *first = NULL, *all = NULL;
+    if (rc)
+        goto done;
+    start = calloc((size_t)nsets + 1, sizeof *start);
+    first = malloc(((size_t)nsets + 1) * sizeof *first);
+    if (!start || !first)
+        goto nomem;
+    for (int gi = P->ngroups - 1; gi >= 0; gi--)
+        if (sid[gi] >= 0) {
+            first[sid[gi]] = gi;
+            start[sid[gi] + 1] += (size_t)(elements ? P->groups[gi].nt : P->groups[gi].n);
+        }
+    for (int s = 0; s < nsets; s++)
+        start[s + 1] += start[s];
+    all = malloc((start[nsets] ? start[nsets] : 1) * sizeof *all);
+    size_t *fill = malloc(((size_t)nsets + 1) * sizeof *fill);
+    if (!all || !fill) {
+        free(fill);
+        goto nomem;
+    }
+    memcpy(fill, start, (size_t)nsets * sizeof *fill);
+    for (int gi = 0; gi < P->ngroups; gi++) {
+        const group *g = &P->groups[gi];
+        if (sid[gi] < 0)
+            continue;
+        size_t *f = &fill[sid[gi]];
+        if (elements)
+            for (int k = 0; k < g->nt; k++)
+                all[(*f)++] = uniq[g->t[k]];
+        else
+            for (int k = 0; k < g->n; k++)
+                if (newid[g->v[k]] >= 0)
+                    all[(*f)++] = newid[g->v[k]];
+    }
+    for (int s = 0; !rc && s < nsets; s++) {
+        int *v = all + start[s];
+        int n = (int)(fill[s] - start[s]);
+        const char *name = P->groups[first[s]].name;
+        if (elements) {
+            rc = sp_mesh_add_element_set(P->ctx, m, name, n, v); /* sorts, drops repeats */
+            continue;
+        }
+        qsort(v, (size_t)n, sizeof(int), cmp_int);
+        int u = 0;
+        for (int k = 0; k < n; k++)
+            if (u == 0 || v[k] != v[u - 1])
+                v[u++] = v[k];
+        rc = sp_mesh_add_set(P->ctx, m, name, u, v);
+    }
+    free(fill);
+    goto done;
+nomem:
+    rc = sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
+done:
+    free(sid);
+    free(start);
+    free(first);
+    free(all);
+    return rc;
+}
+
+/* Prefix the validation message with the file and the line of the first
+ * element it names, and add the element and node tags. */
+static void report_fault(parser *P, const sp_mesh_fault *f, const int *listing,
+                         const int *newid)
+{
+    char msg[sizeof P->ctx->errmsg], where[200] = "";
+    int code = P->ctx->errcode;
+    snprintf(msg, sizeof msg, "%s", P->ctx->errmsg);
+    size_t w = 0;
+    for (int k = 0; k < 2; k++)
+        if (f->elem[k] >= 0) {
+            int e = listing[f->elem[k]];
+            w += (size_t)snprintf(where + w, sizeof where - w, "%selement %d is element tag "
+                                  "%lld at line %ld", w ? ", " : "", f->elem[k], P->ttag[e],
+                                  P->tline[e]);
+        }
+    if (f->vert >= 0)
+        for (int i = 0; i < P->nn; i++)
+            if (newid[i] == f->vert) {
+                snprintf(where + w, sizeof where - w, "%svertex %d is node tag %lld",
+                         w ? ", " : "", f->vert, P->ntag[i].tag);
+                break;
+            }
+    if (f->elem[0] >= 0)
+        sp_error(P->ctx, code, "%s:%ld: %s (%s)", P->path, P->tline[listing[f->elem[0]]], msg,
+                 where);
+    else
+        sp_error(P->ctx, code, "%s: %s%s%s%s", P->path, msg, *where ? " (" : "", where,
+                 *where ? ")" : "");
+}
+
 static int build(parser *P, sprout_mesh **out)
 {
     sprout_mesh *m = NULL;
-    int *newid = NULL, *conn = NULL, *verts = NULL, *uniq = NULL;
+    int *newid = NULL, *conn = NULL, *uniq = NULL, *listing = NULL;
     double *x = NULL;
     int rc = SPROUT_OK, nv = 0, ne = 0;
 
@@ -922,7 +1207,8 @@ static int build(parser *P, sprout_mesh **out)
         goto done;
     x = malloc((size_t)nv * 3 * sizeof(double));
     conn = malloc((size_t)ne * 4 * sizeof(int));
-    if (!x || !conn)
+    listing = malloc((size_t)ne * sizeof(int));
+    if (!x || !conn || !listing)
         goto nomem;
     for (int i = 0; i < P->nn; i++)
         if (newid[i] >= 0)
@@ -932,7 +1218,15 @@ static int build(parser *P, sprout_mesh **out)
             continue; /* a repeated listing of an earlier element */
         for (int k = 0; k < 4; k++)
             conn[4 * u + k] = newid[P->tconn[4 * e + k]];
-        u++;
+        listing[u++] = e;
+    }
+    /* validated here too (sp_mesh_create does it again), so the message can
+     * name lines and tags */
+    sp_mesh_fault fault;
+    rc = sp_mesh_validate(P->ctx, SPROUT_T4, nv, x, ne, conn, &fault);
+    if (rc) {
+        report_fault(P, &fault, listing, newid);
+        goto done;
     }
     rc = sp_mesh_create(P->ctx, SPROUT_T4, nv, x, ne, conn, &m);
     x = NULL;
@@ -949,72 +1243,12 @@ static int build(parser *P, sprout_mesh **out)
         goto done;
     if (P->ngroups > 1) /* (groups is NULL when there are none) */
         qsort(P->groups, (size_t)P->ngroups, sizeof(group), cmp_group);
-    for (int gi = 0; gi < P->ngroups; gi++) {
-        char b1[48], b2[48];
-        const char *name = group_name(P, &P->groups[gi], b1, sizeof b1);
-        int dup = 0;
-        for (int j = 0; j < gi && !dup; j++)
-            dup = !strcmp(name, group_name(P, &P->groups[j], b2, sizeof b2));
-        if (dup)
-            continue; /* merged into the first group of that name */
-        size_t total = 0;
-        for (int j = gi; j < P->ngroups; j++)
-            if (!strcmp(name, group_name(P, &P->groups[j], b2, sizeof b2)))
-                total += (size_t)P->groups[j].n;
-        free(verts);
-        verts = malloc((total ? total : 1) * sizeof(int));
-        if (!verts)
-            goto nomem;
-        int n = 0;
-        for (int j = gi; j < P->ngroups; j++) {
-            if (strcmp(name, group_name(P, &P->groups[j], b2, sizeof b2)))
-                continue;
-            for (int k = 0; k < P->groups[j].n; k++)
-                if (newid[P->groups[j].v[k]] >= 0)
-                    verts[n++] = newid[P->groups[j].v[k]];
-        }
-        qsort(verts, (size_t)n, sizeof(int), cmp_int);
-        int u = 0;
-        for (int k = 0; k < n; k++)
-            if (u == 0 || verts[k] != verts[u - 1])
-                verts[u++] = verts[k];
-        rc = sp_mesh_add_set(P->ctx, m, name, u, verts);
-        if (rc)
-            goto done;
-    }
-    /* element sets: the volume groups, merged by name like the vertex sets */
-    for (int gi = 0; gi < P->ngroups; gi++) {
-        if (P->groups[gi].dim != 3)
-            continue;
-        char b1[48], b2[48];
-        const char *name = group_name(P, &P->groups[gi], b1, sizeof b1);
-        int dup = 0;
-        for (int j = 0; j < gi && !dup; j++)
-            dup = P->groups[j].dim == 3 &&
-                  !strcmp(name, group_name(P, &P->groups[j], b2, sizeof b2));
-        if (dup)
-            continue;
-        size_t total = 0;
-        for (int j = gi; j < P->ngroups; j++)
-            if (P->groups[j].dim == 3 &&
-                !strcmp(name, group_name(P, &P->groups[j], b2, sizeof b2)))
-                total += (size_t)P->groups[j].nt;
-        free(verts);
-        verts = malloc((total ? total : 1) * sizeof(int));
-        if (!verts)
-            goto nomem;
-        int n = 0;
-        for (int j = gi; j < P->ngroups; j++) {
-            if (P->groups[j].dim != 3 ||
-                strcmp(name, group_name(P, &P->groups[j], b2, sizeof b2)))
-                continue;
-            for (int k = 0; k < P->groups[j].nt; k++)
-                verts[n++] = uniq[P->groups[j].t[k]];
-        }
-        rc = sp_mesh_add_element_set(P->ctx, m, name, n, verts); /* sorts, drops repeats */
-        if (rc)
-            goto done;
-    }
+    name_groups(P);
+    rc = add_sets(P, m, newid, uniq, 0);
+    if (!rc)
+        rc = add_sets(P, m, newid, uniq, 1);
+    if (rc)
+        goto done;
     *out = m;
     m = NULL;
     goto done;
@@ -1026,8 +1260,8 @@ done:
     free(newid);
     free(conn);
     free(x);
-    free(verts);
     free(uniq);
+    free(listing);
     return rc;
 }
 
@@ -1048,6 +1282,15 @@ int sprout_mesh_read_msh(sprout_ctx *ctx, const char *path, sprout_mesh **out)
     if (!P.f) {
         rc = sp_error(ctx, SPROUT_EIO, "%s: cannot open: %s", path, strerror(errno));
         goto done;
+    }
+    /* the size bounds every count in the file; unknown (a pipe): no bound */
+    P.fsize = -1;
+    if (fseek(P.f, 0, SEEK_END) == 0) {
+        long sz = ftell(P.f);
+        if (sz >= 0 && fseek(P.f, 0, SEEK_SET) == 0)
+            P.fsize = sz;
+        else
+            clearerr(P.f);
     }
     rc = read_format(&P);
     while (!rc) {
@@ -1104,6 +1347,9 @@ done:
     for (int i = 0; i < P.nent; i++)
         free(P.ents[i].phys);
     free(P.ents);
+    free(P.gmap.s);
+    free(P.nmap.s);
+    free(P.emap.s);
     return rc;
 }
 

@@ -591,12 +591,25 @@ void sprout_mesh_dihedral_range(const sprout_mesh *m, double *min_deg, double *m
 
 /* ------------------------------------------------------------- sets */
 
+/* Room for set number n in an array of sets that only ever grows by one:
+ * its capacity is the smallest power of two >= n (so adding n sets copies
+ * O(n) in all, however realloc behaves). */
+static int sets_room(sp_set **sets, int n)
+{
+    if (n & (n - 1)) /* not a power of two: below capacity */
+        return 0;
+    sp_set *s = realloc(*sets, (size_t)(n ? 2 * n : 1) * sizeof *s);
+    if (!s)
+        return -1;
+    *sets = s;
+    return 0;
+}
+
 int sp_mesh_add_set(sprout_ctx *ctx, sprout_mesh *m, const char *name, int n, const int *verts)
 {
-    sp_set *s = realloc(m->sets, (size_t)(m->nsets + 1) * sizeof *s);
-    if (!s)
+    if (sets_room(&m->sets, m->nsets))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory adding vertex set");
-    m->sets = s;
+    sp_set *s;
     s = &m->sets[m->nsets];
     s->name = strdup(name);
     s->verts = malloc((size_t)(n > 0 ? n : 1) * sizeof *s->verts);
@@ -646,10 +659,9 @@ int sp_mesh_add_element_set(sprout_ctx *ctx, sprout_mesh *m, const char *name, i
             return sp_error(ctx, SPROUT_EINVAL,
                             "element set '%s': element %d out of range (mesh has %d)", name,
                             elems[i], m->ne);
-    sp_set *s = realloc(m->esets, (size_t)(m->nesets + 1) * sizeof *s);
-    if (!s)
+    if (sets_room(&m->esets, m->nesets))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory adding element set");
-    m->esets = s;
+    sp_set *s;
     s = &m->esets[m->nesets];
     s->name = strdup(name);
     s->verts = malloc((size_t)(n > 0 ? n : 1) * sizeof *s->verts);
