@@ -28,3 +28,39 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
 endif()
+
+# The .msh reader's regression corpus (tests/fuzz/corpus/msh, outcomes from
+# the file names and fuzz/expect.txt), run through the fuzz target in every
+# build, so under the sanitizers in `make test-sanitize`.
+add_executable(fuzz_msh_corpus fuzz/run_corpus.c fuzz/fuzz_msh.c)
+target_link_libraries(fuzz_msh_corpus PRIVATE sprout_static)
+add_test(NAME fuzz_msh_corpus
+         COMMAND fuzz_msh_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/msh
+                 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/expect.txt)
+set_tests_properties(fuzz_msh_corpus PROPERTIES TIMEOUT 120)
+
+# The libFuzzer target (clang only): the library is compiled again with
+# coverage instrumentation and the sanitizers, for this target alone.
+#   cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DSPROUT_FUZZ=ON
+#   cmake --build build-fuzz --target fuzz_msh
+#   build-fuzz/tests/fuzz_msh -max_total_time=180 NEW_DIR tests/fuzz/corpus/msh
+option(SPROUT_FUZZ "Build the libFuzzer target fuzz_msh (needs clang)" OFF)
+if(SPROUT_FUZZ)
+  if(CMAKE_C_COMPILER_ID MATCHES "Clang")
+    set(SPROUT_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+    add_library(sprout_fuzzlib STATIC ${SPROUT_LIB_SOURCES})
+    target_compile_options(sprout_fuzzlib PRIVATE ${SPROUT_FUZZ_FLAGS})
+    target_include_directories(sprout_fuzzlib PUBLIC ${CMAKE_SOURCE_DIR}/include
+                               PRIVATE ${CMAKE_SOURCE_DIR}/lib ${CHOLMOD_INCLUDE_DIR})
+    target_link_libraries(sprout_fuzzlib PUBLIC ${CHOLMOD_LIBRARIES} PkgConfig::OPENBLAS m)
+    if(OpenMP_C_FOUND)
+      target_link_libraries(sprout_fuzzlib PUBLIC OpenMP::OpenMP_C)
+    endif()
+    add_executable(fuzz_msh fuzz/fuzz_msh.c)
+    target_compile_options(fuzz_msh PRIVATE -fsanitize=fuzzer,address,undefined -g)
+    target_link_options(fuzz_msh PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(fuzz_msh PRIVATE sprout_fuzzlib)
+  else()
+    message(WARNING "SPROUT_FUZZ needs clang (CMAKE_C_COMPILER_ID is ${CMAKE_C_COMPILER_ID}): fuzz_msh not built")
+  endif()
+endif()

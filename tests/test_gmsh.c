@@ -3,6 +3,7 @@
  * trip, and the error for each kind of bad input. */
 #include <stdarg.h>
 #include <string.h>
+#include <time.h>
 
 #include "check.h"
 #include "sprout.h"
@@ -505,6 +506,145 @@ static void check_bad(sprout_ctx *ctx, int v4)
     check_fails(ctx, path, SPROUT_EMESH, "no tetrahedra", (char *)NULL);
 }
 
+/* ------------------------------------------------ header, counts, time */
+
+static void check_header(sprout_ctx *ctx)
+{
+    /* the $MeshFormat line is exactly version (2.2 or 4.1), 0 and 8 */
+    static const struct { const char *line, *msg; } bad[] = {
+        {"2.2 0 8 junk", "unexpected 'junk' at end of line"},
+        {"4.1 0 8 0", "unexpected '0' at end of line"},
+        {"2 0 8", "unsupported .msh version '2'"},
+        {"2.1 0 8", "unsupported .msh version '2.1'"},
+        {"4.0 0 8", "unsupported .msh version '4.0'"},
+        {"2.2 0 4", "data size 4 in $MeshFormat, expected 8"},
+        {"2.2 1 8", "binary"},
+        {"2.2 0", "expected an integer, got end of line"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char *text = gen(0, &(opts){0});
+        sbuf b = {0};
+        put(&b, "$MeshFormat\n%s\n", bad[i].line);
+        put(&b, "%s", strstr(text, "$EndMeshFormat"));
+        write_file("header.msh", b.s, b.n);
+        check_fails(ctx, "header.msh", SPROUT_EPARSE, "header.msh:2: ", bad[i].msg,
+                    (char *)NULL);
+        free(b.s);
+        free(text);
+    }
+}
+
+/* Counts read from the file are refused, with their line, when the rest of
+ * the file cannot hold that many records; nothing is allocated for them. */
+static void check_counts(sprout_ctx *ctx)
+{
+    static const struct { const char *text, *msg; } bad[] = {
+        {"$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 0 1\n"
+         "1 0 0 0 1 1 1 2000000000 1 0\n$EndEntities\n",
+         "entities.msh:6: number of physical tags 2000000000 is more than the 13 bytes left"},
+        {"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n$EndNodes\n",
+         "entities.msh:5: number of nodes 4 is more than the 26 bytes left"},
+        {"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 0 0\n$EndNodes\n"
+         "$Elements\n100000\n1 15 0 1\n$EndElements\n",
+         "entities.msh:9: number of elements 100000 is more than"},
+        {"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1000000000\n$EndPhysicalNames\n",
+         "entities.msh:5: number of physical names 1000000000 is more than"},
+        {"$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n99999 0 0 0\n$EndEntities\n",
+         "entities.msh:5: number of entities 99999 is more than"},
+        {"$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 2000000 1 1\n3 1 0 1\n1\n0 0 0\n$EndNodes\n",
+         "entities.msh:5: number of nodes 2000000 is more than"},
+        /* an empty $Nodes section (qsort of no nodes) */
+        {"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n0\n$EndNodes\n$Elements\n0\n"
+         "$EndElements\n", "entities.msh: no tetrahedra"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        write_file("entities.msh", bad[i].text, strlen(bad[i].text));
+        int code = strstr(bad[i].msg, "tetrahedra") ? SPROUT_EMESH : SPROUT_EPARSE;
+        check_fails(ctx, "entities.msh", code, bad[i].msg, (char *)NULL);
+    }
+}
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* The cube of gen() with `ngroups` one-point physical groups (named in
+ * $PhysicalNames if `named`), or, with ngroups 0, with unused nodes instead
+ * until the file is `pad` bytes long (the nodes are dropped on reading). */
+static char *gen_many(int ngroups, int named, size_t pad)
+{
+    sbuf b = {0};
+    put(&b, "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n");
+    if (named) {
+        put(&b, "$PhysicalNames\n%d\n", ngroups);
+        for (int g = 0; g < ngroups; g++)
+            put(&b, "0 %d \"group %d\"\n", 100 + g, g);
+        put(&b, "$EndPhysicalNames\n");
+    }
+    int nextra = 0;
+    if (!ngroups)
+        while (b.n + 40 * (size_t)nextra < pad)
+            nextra++; /* each unused node line is about 40 bytes */
+    put(&b, "$Nodes\n%d\n", 8 + nextra);
+    for (int i = 0; i < 8; i++)
+        put(&b, "%d %d %d %d\n", i + 1, i & 1, (i >> 1) & 1, (i >> 2) & 1);
+    for (int i = 0; i < nextra; i++)
+        put(&b, "%d %.15f %.15f 2.5\n", 100 + i, i * 1e-3, i * 2e-3);
+    put(&b, "$EndNodes\n$Elements\n%d\n", 6 + ngroups);
+    for (int t = 0; t < 6; t++)
+        put(&b, "%d 4 2 1 1 %d %d %d %d\n", t + 1, TETS[t][0] + 1, TETS[t][1] + 1,
+            TETS[t][2] + 1, TETS[t][3] + 1);
+    for (int g = 0; g < ngroups; g++)
+        put(&b, "%d 15 2 %d %d %d\n", 7 + g, 100 + g, 100 + g, g % 8 + 1);
+    put(&b, "$EndElements\n");
+    return b.s;
+}
+
+/* Loading is linear in the file: 5,000 physical groups, named or not,
+ * take at most 20 times (plus a second of slack for a loaded machine) as
+ * long as a file of the same size without groups. Quadratic group lookup
+ * took 13 s for the unnamed file, and the named one did not finish. */
+static void check_many_groups(sprout_ctx *ctx)
+{
+    const int G = 5000;
+    for (int named = 0; named < 2; named++) {
+        char *text = gen_many(G, named, 0);
+        size_t size = strlen(text);
+        write_file("groups.msh", text, size);
+        free(text);
+        text = gen_many(0, 0, size);
+        write_file("plain.msh", text, strlen(text));
+        free(text);
+        sprout_mesh *m = NULL;
+        double t0 = now();
+        CHECK_OK(ctx, sprout_mesh_read_msh(ctx, "plain.msh", &m));
+        double tp = now() - t0;
+        sprout_mesh_destroy(&m);
+        t0 = now();
+        CHECK_OK(ctx, sprout_mesh_read_msh(ctx, "groups.msh", &m));
+        double tg = now() - t0;
+        /* G point groups plus the volume group (tag 1) */
+        CHECK(sprout_mesh_num_sets(m) == G + 1 && sprout_mesh_num_element_sets(m) == 1);
+        if (named) {
+            int n;
+            const int *v;
+            CHECK_OK(ctx, sprout_mesh_set_vertices(ctx, m, "group 4321", &n, &v));
+            CHECK(n == 1 && v[0] == 4321 % 8);
+        } else {
+            CHECK(!strcmp(sprout_mesh_set_name(m, G - 1), "physical_5099") &&
+                  !strcmp(sprout_mesh_set_name(m, G), "physical_1"));
+        }
+        sprout_mesh_destroy(&m);
+        printf("%d %s groups (%zu bytes): %.3f s; same size without groups: %.3f s\n", G,
+               named ? "named" : "unnamed", size, tg, tp);
+        CHECK_MSG(tg <= 20 * tp + 1.0, "%s groups: %.3f s against %.3f s", named ? "named" :
+                  "unnamed", tg, tp);
+    }
+}
+
 int main(void)
 {
     sprout_ctx *ctx = NULL;
@@ -516,6 +656,9 @@ int main(void)
     check_groups(ctx, 1);
     check_bad(ctx, 0);
     check_bad(ctx, 1);
+    check_header(ctx);
+    check_counts(ctx);
+    check_many_groups(ctx);
 
     check_fails(ctx, "no_such_file.msh", SPROUT_EIO, "no_such_file.msh: cannot open",
                 (char *)NULL);
