@@ -144,12 +144,18 @@ static double now(void)
 }
 
 /* The validation of a resolution-22 sphere (~97k vertices), timed against
- * building the sphere (which runs it once itself). */
+ * building the sphere (which runs it once itself). Under AddressSanitizer
+ * (gcc defines __SANITIZE_ADDRESS__) resolution 11, to keep that suite short. */
+#if defined(__SANITIZE_ADDRESS__)
+#define COST_RESOLUTION 11
+#else
+#define COST_RESOLUTION 22
+#endif
 static void check_cost(sprout_ctx *ctx)
 {
     sprout_mesh *m;
     double t0 = now();
-    CHECK_OK(ctx, sprout_mesh_sphere(ctx, 1.0, 22, &m));
+    CHECK_OK(ctx, sprout_mesh_sphere(ctx, 1.0, COST_RESOLUTION, &m));
     double tg = now() - t0;
     int nv = sprout_mesh_num_vertices(m), ne = sprout_mesh_num_elements(m);
     sp_mesh_fault f;
@@ -158,8 +164,8 @@ static void check_cost(sprout_ctx *ctx)
                                    sprout_mesh_elements(m), &f));
     double tv = now() - t0;
     CHECK(f.elem[0] == -1 && f.elem[1] == -1 && f.vert == -1);
-    printf("sphere resolution 22: %d vertices, %d elements: built in %.3f s, "
-           "validated in %.3f s\n", nv, ne, tg, tv);
+    printf("sphere resolution %d: %d vertices, %d elements: built in %.3f s, "
+           "validated in %.3f s\n", COST_RESOLUTION, nv, ne, tg, tv);
     CHECK(tv < tg); /* the check is a part of the construction */
     sprout_mesh_destroy(&m);
 }

@@ -43,8 +43,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         abort();
     if (fclose(f))
         abort();
-    sprout_ctx *ctx = NULL;
-    if (sprout_ctx_create(&ctx))
+    static sprout_ctx *ctx; /* one for the process: reads leave nothing in it */
+    if (!ctx && sprout_ctx_create(&ctx))
         abort();
     sprout_mesh *m = NULL;
     int rc = sprout_mesh_read_msh(ctx, path, &m);
@@ -65,6 +65,5 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 abort();
         sprout_mesh_destroy(&m);
     }
-    sprout_ctx_destroy(&ctx);
     return 0;
 }
