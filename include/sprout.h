@@ -110,8 +110,10 @@ typedef void (*sprout_log_fn)(void *ud, const char *message);
 void sprout_set_log(sprout_ctx *ctx, sprout_log_fn fn, void *ud);
 
 /* Ask a running sprout_run()/sprout_step() loop to stop at the next safe
- * point. Async-signal-safe (it only stores to a sig_atomic_t). NULL ctx: a
- * no-op. */
+ * point. Async-signal-safe (it only stores to a sig_atomic_t), callable
+ * from another thread. The request stays until a step or run honours it
+ * by returning SPROUT_EINTERRUPT, which clears it: the next run or step
+ * goes on. NULL ctx: a no-op. */
 void sprout_interrupt(sprout_ctx *ctx);
 
 /* ---------------------------------------------------------------- options

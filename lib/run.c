@@ -234,6 +234,7 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
         goto done;
     for (int k = 1; k <= nsteps; k++) {
         if (ctx->interrupted) {
+            ctx->interrupted = 0; /* honoured: the next run or step goes on */
             rc = sp_error(ctx, SPROUT_EINTERRUPT, "interrupted after step %d (t = %g)", m->step, m->t);
             break;
         }

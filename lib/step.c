@@ -116,10 +116,14 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     /* 1. interaction */
     double t1 = sp_now();
     if (ctx->interrupted) {
+        ctx->interrupted = 0; /* honoured: the next run or step goes on */
         rc = sp_error(ctx, SPROUT_EINTERRUPT, "interrupted before step %d", step);
         goto fail;
     }
     if (fn && (rc = fn(ud, ctx, m, m->t, dt, step))) {
+        /* a rule stopped by the interrupt (the Lua binding's hook) has
+         * honoured it; the run ends either way */
+        ctx->interrupted = 0;
         if (ctx->errcode != rc || !ctx->errmsg[0])
             sp_error(ctx, rc, "step %d: the interaction function failed", step);
         goto fail;
