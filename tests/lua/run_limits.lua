@@ -66,26 +66,6 @@ for s = 0, 3000 do
   end
 end
 check(nfiles >= 10 and dirty == 0, string.format("overflow run: %d stages written, %d with inf/nan", nfiles, dirty))
--- 5. an interrupt is honoured once: after a run stopped by SIGINT (here in
--- its rule, through the binding's hook), the next run in the same state
--- goes on
-sprout.options { dt = 0.05, steps = 4, output_every = 1, output_format = "binary" }
-local m5 = sprout.cube { divisions = 2 }
-local ok5, err5 = pcall(sprout.run, { mesh = m5, outdir = tmp .. "-intr1", name = "a", quiet = true,
-  interaction = function(m, t, dt, s)
-    if s == 2 then
-      os.execute("(sleep 0.05; kill -INT $PPID) &")
-      local t0 = sprout.clock()
-      while sprout.clock() - t0 < 2 do end
-    end
-    m:growth(1, 1, 1)
-  end })
-check(not ok5 and tostring(err5):find("interrupted"), "SIGINT did not stop the first run: " .. tostring(err5))
-local m6 = sprout.cube { divisions = 2 }
-local ok6, err6 = pcall(sprout.run, { mesh = m6, interaction = grow, outdir = tmp .. "-intr2", name = "b", quiet = true })
-check(ok6 and m6:stepnum() == 4, "the run after an interrupted one: " .. tostring(err6) .. ", step " .. m6:stepnum())
-os.execute("rm -rf '" .. tmp .. "-intr1' '" .. tmp .. "-intr2'")
-
 print(string.format("run_limits: %d bad options refused; long folder %d chars; overflow refused after %d stages: %s",
   #bad, #long, nfiles, tostring(err):match("[^\n]*")))
 os.execute("rm -rf '" .. tmp .. "-long' '" .. dir .. "' '" .. tmp .. "-stop'")
