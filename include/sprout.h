@@ -291,9 +291,45 @@ int sprout_write_pvd(sprout_ctx *ctx, const char *path, int n, const double *tim
  * reached, writing a stage every `output_every` steps (the initial state and
  * the last are always written) into outdir as NAME-000000.vtu and NAME.pvd.
  * The .pvd is rewritten after every stage, so a stopped run leaves a valid
- * series. stats_path, if non-NULL, receives per-step timings as JSON. */
+ * series. stats_path, if non-NULL, receives per-step timings as JSON.
+ * Every stage has a state file (sprout_run_with, state_every = 1). */
 int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                const char *outdir, const char *name, const char *stats_path);
+
+/* A run as sprout_run, with its state files chosen and optionally resumed
+ * (docs/checkpoint.md). Beside a stage's NAME-NNNNNN.vtu, NAME-NNNNNN.state
+ * holds everything the later steps depend on: the mesh with every field,
+ * set and per-element array, the options in force, the solver state that
+ * changes the bits of later answers, and the run's own record (its start,
+ * its step count, the .pvd's entries). It is written after the .vtu and
+ * before the .pvd, to a temporary file that is fsync'd and renamed.
+ *
+ * With resume, the run continues from the last state in outdir: m (set up
+ * by the model as for a new run) is replaced by the saved mesh, the solver
+ * and options by the saved ones, and the series written from there is byte
+ * for byte the one an uninterrupted run writes. Refused, with a message,
+ * when there is no state, when it is corrupt or truncated, when it was
+ * written for another name or (model_path given) another model file, or
+ * when an option other than `steps` and `stop` differs from the run's
+ * start. Files of the series after the resumed stage are removed. */
+typedef struct sprout_run_opts {
+    const char *outdir;     /* output directory (created) */
+    const char *name;       /* series name: NAME-NNNNNN.vtu, NAME.pvd */
+    const char *stats_path; /* per-step timings as JSON, or NULL */
+    const char *model_path; /* the model's file, hashed into each state, or NULL */
+    int state_every;        /* a state with every k-th stage (and the last); 0: none */
+    int resume;             /* 1: continue from the last state in outdir */
+} sprout_run_opts;
+int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
+                    const sprout_run_opts *opts);
+
+/* The same state outside a run: write m with the context's options and
+ * solver state to path (atomically); read one back into m (its contents
+ * replaced, the context's options and solver state too), after which
+ * sprout_step continues exactly as after the write. A file that is not a
+ * state, of another version, truncated or corrupt (CRC-32) is refused. */
+int sprout_state_write(sprout_ctx *ctx, const sprout_mesh *m, const char *path);
+int sprout_state_read(sprout_ctx *ctx, sprout_mesh *m, const char *path);
 
 #ifdef __cplusplus
 }

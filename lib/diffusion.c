@@ -114,7 +114,7 @@ static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_lins
     sp_solve_info si;
     (void)analysed;
     sp_solve_opts so = {SP_OPT(ctx, SP_OPT_TOLERANCE), SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE, 10, 40,
-                        sp_use_amg(ctx, m), m->x, skip};
+                        sp_use_amg(ctx, m), m->x, skip, NULL, 0, {as.mfac, as.lfac}};
     if ((rc = sp_linsys_solve(ctx, ls, b, c, &so, &si)))
         goto done;
     memcpy(f->v, c, (size_t)nv * sizeof *c);
@@ -147,4 +147,48 @@ int sp_diffusion_step(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_g
         }
     }
     return SPROUT_OK;
+}
+
+int sp_diffusion_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
+                            const sp_pc_inputs *in, int use_amg, int refactor_next)
+{
+    int nv = m->nv, rebuilt, oom, rc;
+    if (in->nv != nv || in->n != nv || !in->coords)
+        return sp_error(ctx, SPROUT_EINVAL,
+                        "the saved diffusion preconditioner does not fit the mesh (%d vertices)",
+                        nv);
+    /* the matrix depends on the positions then, the two factors and the
+     * clamps; the field's values only enter the right-hand side */
+    sprout_mesh view = *m;
+    view.x = in->coords;
+    sp_field zero;
+    memset(&zero, 0, sizeof zero);
+    sp_geom geom = {0};
+    double *b = calloc((size_t)nv, sizeof *b);
+    zero.v = calloc((size_t)nv, sizeof *zero.v);
+    if (!b || !zero.v) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory rebuilding the diffusion preconditioner");
+        goto done;
+    }
+    sp_geom_update(&view, &geom, &oom);
+    if ((rc = sp_linsys_setup(ctx, ls, m, 1, &rebuilt)))
+        goto done;
+    double *vals = sp_linsys_values(ls);
+    const sp_pattern *pat = sp_linsys_pattern(ls);
+    assembly as = {&view, &zero, pat, &geom, vals, b, in->pinned, in->param[0], in->param[1], 0};
+    int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    if (bad >= 0) {
+        rc = sp_error(ctx, SPROUT_EMESH, "the saved diffusion preconditioner: element %d is "
+                                         "degenerate in its positions", bad);
+        goto done;
+    }
+    for (int i = 0; i < nv; i++)
+        if (in->pinned && in->pinned[i])
+            *sp_pattern_diag(pat, vals, i) = 1.0;
+    rc = sp_linsys_pc_restore(ctx, ls, in, use_amg, refactor_next);
+done:
+    sp_geom_free(&geom);
+    free(b);
+    free(zero.v);
+    return rc;
 }

@@ -9,4 +9,8 @@
  * number of morphogens that needed a linear solve. */
 int sp_diffusion_step(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
                       double dt, int *nsolved);
+/* Rebuild the preconditioner the diffusion system had when a run was saved
+ * (lib/checkpoint.c), from the recorded positions, factors and clamps. */
+int sp_diffusion_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
+                            const sp_pc_inputs *in, int use_amg, int refactor_next);
 #endif

@@ -525,7 +525,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     int stale = SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE;
     sp_solve_opts so = {SP_OPT(ctx, SP_OPT_TOLERANCE), stale, (int)SP_OPT(ctx, SP_OPT_REFACTOR_ITERATIONS),
                         (int)SP_OPT(ctx, SP_OPT_AMG_REFRESH_ITERATIONS), sp_use_amg(ctx, m), m->x,
-                        pin};
+                        pin, m->young, m->young ? (size_t)m->ne : 0, {as.E0, as.nu}};
     if ((rc = sp_linsys_solve(ctx, ls, f, u, &so, &si)))
         goto done;
     res->relres = si.relres;
@@ -551,5 +551,49 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
 done:
     free(pin);
     free(f);
+    return rc;
+}
+
+int sp_elastic_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
+                          const sp_pc_inputs *in, int use_amg, int refactor_next)
+{
+    int n = 3 * m->nv, nq = sp_element_nqp(m->type), rebuilt, oom, rc;
+    if (in->nv != m->nv || in->n != n || !in->coords || !in->pinned ||
+        (in->extra && in->nextra != (size_t)m->ne))
+        return sp_error(ctx, SPROUT_EINVAL,
+                        "the saved elastic preconditioner does not fit the mesh (%d vertices)",
+                        m->nv);
+    /* the mesh as it was when the preconditioner was built: its positions
+     * and moduli then (the connectivity has not changed since) */
+    sprout_mesh view = *m;
+    view.x = in->coords;
+    view.young = in->extra;
+    sp_geom geom = {0};
+    double *f = calloc((size_t)n, sizeof *f);
+    double *eps = calloc((size_t)9 * nq * m->ne, sizeof *eps);
+    if (!f || !eps) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory rebuilding the elastic preconditioner");
+        goto done;
+    }
+    sp_geom_update(&view, &geom, &oom);
+    if ((rc = sp_linsys_setup(ctx, ls, m, 3, &rebuilt)))
+        goto done;
+    double *vals = sp_linsys_values(ls);
+    const sp_pattern *pat = sp_linsys_pattern(ls);
+    assembly as = {&view, pat, &geom, vals, f, in->pinned, eps, in->param[0], in->param[1], nq};
+    int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    if (bad >= 0) {
+        rc = sp_error(ctx, SPROUT_EINVAL, "the saved elastic preconditioner: element %d is "
+                                          "degenerate in its positions", bad);
+        goto done;
+    }
+    for (int d = 0; d < n; d++)
+        if (in->pinned[d])
+            *sp_pattern_diag(pat, vals, d) = 1.0;
+    rc = sp_linsys_pc_restore(ctx, ls, in, use_amg, refactor_next);
+done:
+    sp_geom_free(&geom);
+    free(f);
+    free(eps);
     return rc;
 }

@@ -35,4 +35,9 @@ void sp_elastic_auto_pins(const sprout_mesh *m, unsigned char *pin);
  * rotation (half curl) w, about the volume centroid c of the mesh. */
 void sp_rigid_mean(const sprout_mesh *m, const sp_geom *geom, const double *u, double t[3],
                    double w[3], double c[3]);
+/* Rebuild the preconditioner ls had when a run was saved (lib/checkpoint.c):
+ * assemble the stiffness of mesh m's connectivity at the recorded positions,
+ * moduli and pins, and build from it as the solve did. */
+int sp_elastic_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
+                          const sp_pc_inputs *in, int use_amg, int refactor_next);
 #endif

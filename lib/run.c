@@ -1,10 +1,12 @@
 /*
  * run.c: a whole run: steps, output stages (.vtu + .pvd rewritten after
- * every stage so a stopped or failed run leaves a valid series), the stage
- * summary line (through the host's log callback) and per-step statistics
- * as JSON.
+ * every stage so a stopped or failed run leaves a valid series), the state
+ * file beside a stage (lib/checkpoint.c) and the resumption of a run from
+ * the last one, the stage summary line (through the host's log callback)
+ * and per-step statistics as JSON.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -12,6 +14,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "checkpoint.h"
 #include "internal.h"
 
 typedef struct run_state {
@@ -22,6 +25,9 @@ typedef struct run_state {
     char **files;
     FILE *stats;
     int nstats;
+    /* what a state file records of the run (lib/checkpoint.h) */
+    sp_run_record rec;
+    int k;                /* steps taken */
 } run_state;
 
 static int cmp_double(const void *a, const void *b)
@@ -30,8 +36,11 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+static int write_state(sprout_ctx *ctx, const sprout_mesh *m, const char *outdir,
+                       const char *name, run_state *rs);
+
 static int write_stage(sprout_ctx *ctx, sprout_mesh *m, const char *outdir, const char *name,
-                       run_state *rs, double t_step)
+                       run_state *rs, double t_step, int with_state)
 {
     char file[512], path[1024], pvd[1024];
     snprintf(file, sizeof file, "%s-%06d.vtu", name, m->step);
@@ -56,6 +65,12 @@ static int write_stage(sprout_ctx *ctx, sprout_mesh *m, const char *outdir, cons
     if (!(rs->files[rs->nstages] = strdup(file)))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
     rs->nstages++;
+    /* the state after the .vtu and before the .pvd: the .pvd's last entry
+     * always has its state (when the stage has one) */
+    if (with_state && (rc = write_state(ctx, m, outdir, name, rs))) {
+        free(rs->files[--rs->nstages]);
+        return rc;
+    }
     if ((rc = sprout_write_pvd(ctx, pvd, rs->nstages, rs->times, (const char *const *)rs->files)))
         return rc;
     sprout_shape sh;
@@ -122,49 +137,289 @@ static void stats_line(run_state *rs, const sprout_mesh *m, const sprout_step_st
     rs->nstats++;
 }
 
+/* ------------------------------------------------------------ state files */
+
+static void state_path(char *buf, size_t len, const char *outdir, const char *name, int step)
+{
+    snprintf(buf, len, "%s/%s-%06d.state", outdir, name, step);
+}
+
+static int write_state(sprout_ctx *ctx, const sprout_mesh *m, const char *outdir,
+                       const char *name, run_state *rs)
+{
+    char path[1024];
+    state_path(path, sizeof path, outdir, name, m->step);
+    rs->rec.k = rs->k;
+    rs->rec.nstages = rs->nstages;
+    rs->rec.times = rs->times;
+    rs->rec.files = rs->files;
+    int rc = sp_state_write(ctx, m, &rs->rec, path);
+    rs->rec.times = NULL;
+    rs->rec.files = NULL;
+    rs->rec.nstages = 0;
+    return rc;
+}
+
+/* The step number of a file NAME-NNNNNN<ext> of the series, or -1. */
+static long series_step(const char *file, const char *name, const char *ext)
+{
+    size_t n = strlen(name), e = strlen(ext), l = strlen(file);
+    if (l < n + 1 + 6 + e || strncmp(file, name, n) != 0 || file[n] != '-' ||
+        strcmp(file + l - e, ext) != 0)
+        return -1;
+    long step = 0;
+    for (size_t i = n + 1; i < l - e; i++) {
+        if (file[i] < '0' || file[i] > '9' || step > 100000000L)
+            return -1;
+        step = 10 * step + (file[i] - '0');
+    }
+    return step;
+}
+
+/* The run's files after the stage it resumes from (recomputed, or not
+ * part of the series: the extra stage a stopped run writes) go. */
+static int remove_after(sprout_ctx *ctx, const char *outdir, const char *name, int step)
+{
+    DIR *d = opendir(outdir);
+    if (!d)
+        return sp_error(ctx, SPROUT_EIO, "%s: cannot list: %s", outdir, strerror(errno));
+    struct dirent *de;
+    int rc = SPROUT_OK;
+    while (!rc && (de = readdir(d))) {
+        const char *exts[2] = {".vtu", ".state"};
+        for (int k = 0; k < 2; k++)
+            if (series_step(de->d_name, name, exts[k]) > step) {
+                char path[1024];
+                snprintf(path, sizeof path, "%s/%s", outdir, de->d_name);
+                if (remove(path) != 0)
+                    rc = sp_error(ctx, SPROUT_EIO, "%s: cannot remove: %s", path,
+                                  strerror(errno));
+            }
+    }
+    closedir(d);
+    return rc;
+}
+
+/* The options that only say where a run ends may differ on resumption. */
+static int may_differ(int i) { return i == SP_OPT_STEPS || i == SP_OPT_STOP; }
+
+static int check_options(sprout_ctx *ctx, const char *path, const sp_run_record *rec)
+{
+    char msg[768] = "";
+    size_t len = 0;
+    int nd = 0;
+    for (int i = 0; i < SP_OPT_COUNT; i++) {
+        double now = ctx->opt.v[i], then = rec->start_opts[i];
+        if (may_differ(i) || memcmp(&now, &then, sizeof now) == 0)
+            continue;
+        const char *nm = "?";
+        sprout_option_info(i, &nm, NULL, NULL);
+        if (len < sizeof msg)
+            len += (size_t)snprintf(msg + len, sizeof msg - len, "%s%s %.17g (now %.17g)",
+                                    nd ? ", " : "", nm, then, now);
+        nd++;
+    }
+    if (nd)
+        return sp_error(ctx, SPROUT_EINVAL,
+                        "%s: cannot resume: the run was started with other options: %s; run with "
+                        "the same options (only steps and stop may change)",
+                        path, msg);
+    return SPROUT_OK;
+}
+
+/* Continue from the last state in outdir: the mesh, solver and options
+ * from it, the run record into rs, the .pvd rewritten with its entries. */
+static int resume_run(sprout_ctx *ctx, sprout_mesh *m, const sprout_run_opts *o, run_state *rs)
+{
+    DIR *d = opendir(o->outdir);
+    if (!d)
+        return sp_error(ctx, SPROUT_EIO, "%s: cannot resume: cannot list the directory: %s",
+                        o->outdir, strerror(errno));
+    long last = -1;
+    struct dirent *de;
+    while ((de = readdir(d))) {
+        long st = series_step(de->d_name, o->name, ".state");
+        last = st > last ? st : last;
+    }
+    closedir(d);
+    if (last < 0)
+        return sp_error(ctx, SPROUT_EIO,
+                        "%s: cannot resume: no state file %s-NNNNNN.state in the directory (the "
+                        "run wrote none here, or under another name)",
+                        o->outdir, o->name);
+    char path[1024];
+    state_path(path, sizeof path, o->outdir, o->name, (int)last);
+    sp_state *st = NULL;
+    sp_run_record rec;
+    int has = 0, rc;
+    if ((rc = sp_state_open(ctx, path, &st))) {
+        char msg[sizeof ctx->errmsg];
+        memcpy(msg, ctx->errmsg, sizeof msg);
+        return sp_error(ctx, rc, "cannot resume: %s (remove it to resume from an earlier state)",
+                        msg);
+    }
+    if ((rc = sp_state_run(ctx, st, &rec, &has)))
+        goto done;
+    if (!has || strcmp(rec.name, o->name) != 0) {
+        rc = sp_error(ctx, SPROUT_EINVAL, "%s: cannot resume: the state is not of run '%s'",
+                      path, o->name);
+        goto done;
+    }
+    if (o->model_path && rec.model_path) {
+        unsigned long long h;
+        if ((rc = sp_file_hash(ctx, o->model_path, &h)))
+            goto done;
+        if (h != rec.model_hash) {
+            rc = sp_error(ctx, SPROUT_EINVAL,
+                          "%s: cannot resume: the model file %s has changed since the state was "
+                          "written (from %s; FNV-1a %016llx, now %016llx)",
+                          path, o->model_path, rec.model_path, rec.model_hash, h);
+            goto done;
+        }
+    }
+    if ((rc = check_options(ctx, path, &rec)))
+        goto done;
+    /* the options in force at the stage (a model may change them as it
+     * runs), but where the run ends as this call says */
+    double steps = SP_OPT(ctx, SP_OPT_STEPS), stop = SP_OPT(ctx, SP_OPT_STOP);
+    if ((rc = sp_state_apply(ctx, st, m)))
+        goto done;
+    SP_OPT(ctx, SP_OPT_STEPS) = steps;
+    SP_OPT(ctx, SP_OPT_STOP) = stop;
+    free(rs->rec.model_path);
+    rs->rec.model_path = rec.model_path;
+    rec.model_path = NULL;
+    rs->rec.model_hash = rec.model_hash;
+    rs->rec.start_step = rec.start_step;
+    rs->rec.start_t = rec.start_t;
+    memcpy(rs->rec.start_opts, rec.start_opts, sizeof rec.start_opts);
+    rs->k = rec.k;
+    rs->nstages = rs->cap = rec.nstages;
+    rs->times = rec.times;
+    rs->files = rec.files;
+    rec.times = NULL;
+    rec.files = NULL;
+    rec.nstages = 0;
+    rs->prev_ne = m->ne;
+    char pvd[1024];
+    snprintf(pvd, sizeof pvd, "%s/%s.pvd", o->outdir, o->name);
+    if ((rc = remove_after(ctx, o->outdir, o->name, m->step)) ||
+        (rc = sprout_write_pvd(ctx, pvd, rs->nstages, rs->times, (const char *const *)rs->files)))
+        goto done;
+    sp_log(ctx, "resumed from %s: step %d, t = %g, %d vertices, %d elements", path, m->step, m->t,
+           m->nv, m->ne);
+done:
+    sp_run_record_free(&rec);
+    sp_state_close(&st);
+    return rc;
+}
+
+int sprout_state_write(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
+{
+    return sp_state_write(ctx, m, NULL, path);
+}
+
+int sprout_state_read(sprout_ctx *ctx, sprout_mesh *m, const char *path)
+{
+    sp_state *st;
+    int rc = sp_state_open(ctx, path, &st);
+    if (!rc)
+        rc = sp_state_apply(ctx, st, m);
+    sp_state_close(&st);
+    return rc;
+}
+
+/* a state with stage i (0-based) and with the last */
+static int state_due(const run_state *rs, int last)
+{
+    int every = rs->rec.state_every;
+    return every > 0 && (last || rs->nstages % every == 0);
+}
+
+/* ------------------------------------------------------------------- run */
+
 int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                const char *outdir, const char *name, const char *stats_path)
+{
+    sprout_run_opts o = {outdir, name, stats_path, NULL, 1, 0};
+    return sprout_run_with(ctx, m, fn, ud, &o);
+}
+
+int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
+                    const sprout_run_opts *o)
 {
     run_state rs = {0};
     int rc = SPROUT_OK;
     char stats_tmp[1024];
+    const char *outdir = o->outdir, *name = o->name, *stats_path = o->stats_path;
+    if (!outdir || !name)
+        return sp_error(ctx, SPROUT_EINVAL, "run: an output directory and a name are needed");
+    if (o->state_every < 0)
+        return sp_error(ctx, SPROUT_EINVAL, "run: state_every must be >= 0 (got %d)",
+                        o->state_every);
     if (mkdir_p(outdir) != 0)
         return sp_error(ctx, SPROUT_EIO, "%s: cannot create output directory: %s", outdir,
                         strerror(errno));
+    rs.rec.state_every = o->state_every;
+    rs.rec.start_step = m->step;
+    rs.rec.start_t = m->t;
+    memcpy(rs.rec.start_opts, ctx->opt.v, sizeof rs.rec.start_opts);
+    if (!(rs.rec.name = strdup(name)) ||
+        (o->model_path && !(rs.rec.model_path = strdup(o->model_path)))) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory");
+        goto done;
+    }
+    if (o->model_path && (rc = sp_file_hash(ctx, o->model_path, &rs.rec.model_hash)))
+        goto done;
+    if (o->resume && (rc = resume_run(ctx, m, o, &rs)))
+        goto done;
     if (stats_path) {
         snprintf(stats_tmp, sizeof stats_tmp, "%s.tmp", stats_path);
-        if (!(rs.stats = fopen(stats_tmp, "w")))
-            return sp_error(ctx, SPROUT_EIO, "%s: cannot write: %s", stats_path, strerror(errno));
-        fprintf(rs.stats, "{\"steps\": [");
+        if (!(rs.stats = fopen(stats_tmp, "w"))) {
+            rc = sp_error(ctx, SPROUT_EIO, "%s: cannot write: %s", stats_path, strerror(errno));
+            goto done;
+        }
+        /* a resumed run's file holds the steps it ran itself */
+        if (o->resume)
+            fprintf(rs.stats, "{\"resumed_from_step\": %d, \"steps\": [", m->step);
+        else
+            fprintf(rs.stats, "{\"steps\": [");
     }
-    int every = (int)SP_OPT(ctx, SP_OPT_OUTPUT_EVERY);
+    /* the run's extent from its start (a resumed run's too) */
+    int every = (int)rs.rec.start_opts[SP_OPT_OUTPUT_EVERY];
     int nsteps = (int)SP_OPT(ctx, SP_OPT_STEPS);
-    double dt = SP_OPT(ctx, SP_OPT_DT), stop = SP_OPT(ctx, SP_OPT_STOP);
+    double dt = rs.rec.start_opts[SP_OPT_DT], stop = SP_OPT(ctx, SP_OPT_STOP);
     if (nsteps <= 0)
-        nsteps = (int)ceil((stop - m->t) / dt - 1e-9);
+        nsteps = (int)ceil((stop - rs.rec.start_t) / dt - 1e-9);
     ctx->stats = (sprout_step_stats){0};
-    rs.prev_ne = m->ne;
-    if ((rc = write_stage(ctx, m, outdir, name, &rs, 0)))
-        goto done;
-    for (int k = 1; k <= nsteps; k++) {
+    if (!o->resume) {
+        rs.prev_ne = m->ne;
+        if ((rc = write_stage(ctx, m, outdir, name, &rs, 0, state_due(&rs, 0))))
+            goto done;
+    }
+    for (int k = rs.k + 1; k <= nsteps; k++) {
         if (ctx->interrupted) {
             rc = sp_error(ctx, SPROUT_EINTERRUPT, "interrupted after step %d (t = %g)", m->step, m->t);
             break;
         }
         if ((rc = sprout_step(ctx, m, fn, ud)))
             break;
+        rs.k = k;
         rs.split += ctx->stats.edges_split;
         rs.collapsed += ctx->stats.edges_collapsed;
         double t_out = 0;
         if (k % every == 0 || k == nsteps) {
             double t0 = sp_now();
-            if ((rc = write_stage(ctx, m, outdir, name, &rs, ctx->stats.t_total)))
+            if ((rc = write_stage(ctx, m, outdir, name, &rs, ctx->stats.t_total,
+                                  state_due(&rs, k == nsteps))))
                 break;
             t_out = sp_now() - t0;
         }
         stats_line(&rs, m, &ctx->stats, t_out);
     }
-    /* a failed or interrupted run still leaves its last good state on disk */
+    /* a failed or interrupted run still leaves its last good state on disk
+     * (a stage of its own, without a state file: it is not on the series'
+     * grid, and resuming starts from the last stage that is) */
     if (rc && rs.nstages && strcmp(rs.files[rs.nstages - 1], "") != 0) {
         char last[512];
         snprintf(last, sizeof last, "%s-%06d.vtu", name, m->step);
@@ -172,7 +427,7 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
             char msg[sizeof ctx->errmsg];
             int code = ctx->errcode;
             memcpy(msg, ctx->errmsg, sizeof msg);
-            write_stage(ctx, m, outdir, name, &rs, 0);
+            write_stage(ctx, m, outdir, name, &rs, 0, 0);
             sp_error(ctx, code, "%s", msg);
         }
     }
@@ -190,5 +445,6 @@ done:
         free(rs.files[i]);
     free(rs.files);
     free(rs.times);
+    sp_run_record_free(&rs.rec);
     return rc;
 }

@@ -31,7 +31,48 @@ struct sp_linsys {
     sp_amg *amg;           /* AMG hierarchy (possibly of older values), if in use */
     int use_amg;           /* the preconditioner in use: AMG (1) or the factor (0) */
     cholmod_dense *B, *X, *Y, *E; /* reusable solve workspace */
+    sp_pc_inputs pcin;     /* what the preconditioner in use was built from */
 };
+
+static void pc_inputs_free(sp_pc_inputs *in)
+{
+    free(in->coords);
+    free(in->pinned);
+    free(in->extra);
+    memset(in, 0, sizeof *in);
+}
+
+/* keep a copy of the inputs of the preconditioner being built (a few
+ * vectors, against the setup's whole hierarchy or factor); -1 when out
+ * of memory */
+static int pc_inputs_record(sp_linsys *ls, const sp_solve_opts *o)
+{
+    sp_pc_inputs *in = &ls->pcin;
+    int nv = ls->pat.nv, n = ls->pat.n;
+    size_t ne = o->extra ? o->nextra : 0;
+    if (in->nv != nv || in->n != n || in->nextra != ne || !in->coords != !o->coords ||
+        !in->pinned != !o->pinned || !in->extra != !o->extra) {
+        pc_inputs_free(in);
+        if ((o->coords && !(in->coords = malloc((size_t)3 * nv * sizeof *in->coords))) ||
+            (o->pinned && !(in->pinned = malloc((size_t)n))) ||
+            (o->extra && !(in->extra = malloc((ne ? ne : 1) * sizeof *in->extra)))) {
+            pc_inputs_free(in);
+            return -1;
+        }
+        in->nv = nv;
+        in->n = n;
+        in->nextra = ne;
+    }
+    if (o->coords)
+        memcpy(in->coords, o->coords, (size_t)3 * nv * sizeof *in->coords);
+    if (o->pinned)
+        memcpy(in->pinned, o->pinned, (size_t)n);
+    if (o->extra)
+        memcpy(in->extra, o->extra, ne * sizeof *in->extra);
+    in->param[0] = o->param[0];
+    in->param[1] = o->param[1];
+    return 0;
+}
 
 int sp_linsys_create(sprout_ctx *ctx, sp_linsys **out)
 {
@@ -70,6 +111,7 @@ static void drop_symbolic(sp_linsys *ls)
     free(ls->work);
     ls->work = NULL;
     ls->analysed = 0;
+    pc_inputs_free(&ls->pcin);
 }
 
 void sp_linsys_destroy(sp_linsys **pls)
@@ -286,6 +328,11 @@ static int renew(sprout_ctx *ctx, sp_linsys *ls, const sp_solve_opts *o, sp_solv
 {
     double t0 = sp_now();
     int rc, analysed = 0;
+    /* a failed build leaves no valid preconditioner (the next solve builds
+     * one), so the record of its inputs may be overwritten first */
+    ls->factor_valid = 0;
+    if (pc_inputs_record(ls, o))
+        return sp_error(ctx, SPROUT_ENOMEM, "out of memory recording the preconditioner's inputs");
     if (o->use_amg) {
         sp_amg_destroy(&ls->amg);
         if ((rc = sp_amg_setup(ctx, &ls->pat, ls->vals, o->coords, o->pinned, &ls->amg)))
@@ -354,6 +401,41 @@ int sp_linsys_solve(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x,
                         info->relres, o->tol, its, ls->use_amg ? "AMG hierarchy" : "factor");
     }
     info->iterations = its;
+    return SPROUT_OK;
+}
+
+int sp_linsys_pc_state(const sp_linsys *ls, const sprout_mesh *m, const sp_pc_inputs **in,
+                       int *use_amg, int *refactor_next)
+{
+    if (!ls->vals || !ls->factor_valid || ls->mesh_serial != m->serial ||
+        ls->topo_version != m->topo_version || ls->pcin.nv != m->nv)
+        return 0;
+    *in = &ls->pcin;
+    *use_amg = ls->use_amg;
+    *refactor_next = ls->refactor_next;
+    return 1;
+}
+
+int sp_linsys_pc_restore(sprout_ctx *ctx, sp_linsys *ls, const sp_pc_inputs *in, int use_amg,
+                         int refactor_next)
+{
+    if (in->nv != ls->pat.nv || in->n != ls->pat.n)
+        return sp_error(ctx, SPROUT_EINVAL,
+                        "the saved preconditioner is for %d dofs, the system has %d", in->n,
+                        ls->pat.n);
+    sp_solve_opts o = {0};
+    o.use_amg = use_amg;
+    o.coords = in->coords;
+    o.pinned = in->pinned;
+    o.extra = in->extra;
+    o.nextra = in->nextra;
+    o.param[0] = in->param[0];
+    o.param[1] = in->param[1];
+    sp_solve_info info;
+    int rc = renew(ctx, ls, &o, &info);
+    if (rc)
+        return rc;
+    ls->refactor_next = refactor_next;
     return SPROUT_OK;
 }
 

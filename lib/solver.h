@@ -42,7 +42,37 @@ typedef struct sp_solve_opts {
     int use_amg;          /* precondition by AMG instead of a Cholesky factor */
     const double *coords; /* 3*nv positions (AMG's near-null space), or NULL */
     const unsigned char *pinned; /* identity dofs (for AMG), or NULL */
+    /* further inputs of the matrix, recorded with each new preconditioner
+     * so that a resumed run can rebuild the same one (lib/checkpoint.c):
+     * elasticity's per-element Young's moduli (ne, or NULL) and (E, nu);
+     * diffusion's mass and stiffness factors */
+    const double *extra;
+    size_t nextra;
+    double param[2];
 } sp_solve_opts;
+
+/* What the preconditioner in use was built from: the values the caller
+ * assembles from these inputs (with the mesh's current connectivity) give
+ * the same matrix to the bit, so the deterministic setup rebuilds the same
+ * factor or hierarchy. */
+typedef struct sp_pc_inputs {
+    int nv, n;              /* vertices and dofs of the pattern */
+    double *coords;         /* 3 nv positions */
+    unsigned char *pinned;  /* n flags, or NULL */
+    double *extra;          /* nextra values, or NULL */
+    size_t nextra;
+    double param[2];
+} sp_pc_inputs;
+/* 1 if ls holds a preconditioner built for mesh m's current topology (then
+ * *in, *use_amg and *refactor_next describe it), 0 if the next solve on m
+ * builds a new one anyway. */
+int sp_linsys_pc_state(const sp_linsys *ls, const sprout_mesh *m, const sp_pc_inputs **in,
+                       int *use_amg, int *refactor_next);
+/* Build the preconditioner from the current values of ls (the caller
+ * assembled them from in) as the solve that recorded in did, and take on
+ * its renewal state. */
+int sp_linsys_pc_restore(sprout_ctx *ctx, sp_linsys *ls, const sp_pc_inputs *in, int use_amg,
+                         int refactor_next);
 
 /* Solve A x = b (current values) to relative residual <= tol by conjugate
  * gradients preconditioned with a Cholesky factor or an AMG V-cycle, x the

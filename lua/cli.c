@@ -3,6 +3,7 @@
  * (as lua.c is of the Lua API).
  *
  *   sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] [--stats FILE.json]
+ *              [--resume] [--state-every K]
  *   sprout script FILE.lua [ARGS...]   run a Lua script with `sprout` loaded
  *   sprout options                     list the options, defaults and help
  *   sprout [repl]                      interactive Lua with `sprout` loaded
@@ -57,6 +58,7 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] "
             "[--stats FILE.json]\n"
+            "                  [--resume] [--state-every K]\n"
             "       sprout script FILE.lua [ARGS...]\n"
             "       sprout options\n"
             "       sprout [repl]\n");
@@ -64,7 +66,8 @@ static void usage(FILE *f)
 
 static int cmd_run(int argc, char **argv)
 {
-    const char *model = NULL, *outdir = NULL, *stats = NULL, *steps = NULL;
+    const char *model = NULL, *outdir = NULL, *stats = NULL, *steps = NULL, *every = NULL;
+    int resume = 0;
     lua_State *L = new_state();
     lua_getglobal(L, "sprout");
     lua_getfield(L, -1, "run_model");
@@ -75,7 +78,7 @@ static int cmd_run(int argc, char **argv)
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         if ((!strcmp(a, "-o") || !strcmp(a, "--steps") || !strcmp(a, "--set") ||
-             !strcmp(a, "--stats")) && i + 1 >= argc) {
+             !strcmp(a, "--stats") || !strcmp(a, "--state-every")) && i + 1 >= argc) {
             fprintf(stderr, "sprout run: %s needs a value\n", a);
             lua_close(L);
             return 2;
@@ -86,6 +89,10 @@ static int cmd_run(int argc, char **argv)
             steps = argv[++i];
         } else if (!strcmp(a, "--stats")) {
             stats = argv[++i];
+        } else if (!strcmp(a, "--resume")) {
+            resume = 1;
+        } else if (!strcmp(a, "--state-every")) {
+            every = argv[++i];
         } else if (!strcmp(a, "--set")) {
             const char *kv = argv[++i], *eq = strchr(kv, '=');
             if (!eq || eq == kv) {
@@ -138,6 +145,21 @@ static int cmd_run(int argc, char **argv)
         }
         lua_pushinteger(L, n);
         lua_setfield(L, -2, "steps");
+    }
+    if (every) {
+        char *end;
+        long k = strtol(every, &end, 10);
+        if (*end || !*every || k < 0 || k > 1000000000) {
+            fprintf(stderr, "sprout run: --state-every wants an integer >= 0, got '%s'\n", every);
+            lua_close(L);
+            return 2;
+        }
+        lua_pushinteger(L, k);
+        lua_setfield(L, -2, "state_every");
+    }
+    if (resume) {
+        lua_pushboolean(L, 1);
+        lua_setfield(L, -2, "resume");
     }
     lua_pushstring(L, model);
     lua_insert(L, -2);

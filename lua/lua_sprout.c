@@ -988,7 +988,8 @@ static int l_option_help(lua_State *L)
 /* ------------------------------------------------------------------ run */
 
 /* sprout.run{mesh = m, interaction = f, outdir = "out", name = "model",
- *            stats = "stats.json"} */
+ *            stats = "stats.json", model = "path.lua", resume = false,
+ *            state_every = 1} */
 static int l_run(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
@@ -1009,6 +1010,15 @@ static int l_run(lua_State *L)
     const char *stats = luaL_optstring(L, -1, NULL);
     lua_getfield(L, 1, "quiet");
     int quiet = lua_toboolean(L, -1);
+    /* state files and resumption (docs/checkpoint.md) */
+    lua_getfield(L, 1, "model");
+    const char *model = luaL_optstring(L, -1, NULL);
+    lua_getfield(L, 1, "resume");
+    int resume = lua_toboolean(L, -1);
+    lua_getfield(L, 1, "state_every");
+    lua_Integer state_every = luaL_optinteger(L, -1, 1);
+    if (state_every < 0 || state_every > 1000000000)
+        return luaL_error(L, "run: state_every must be in 0..1e9 (got %d)", (int)state_every);
     interaction_ud ud = {L, LUA_NOREF, LUA_NOREF};
     if (have) {
         lua_pushvalue(L, fn_idx);
@@ -1020,7 +1030,8 @@ static int l_run(lua_State *L)
         sprout_set_log(ctx, log_to_stdout, NULL);
     g_running_ctx = ctx;
     void (*old)(int) = signal(SIGINT, on_sigint);
-    int rc = sprout_run(ctx, lm->m, have ? call_interaction : NULL, &ud, outdir, name, stats);
+    sprout_run_opts ro = {outdir, name, stats, model, (int)state_every, resume};
+    int rc = sprout_run_with(ctx, lm->m, have ? call_interaction : NULL, &ud, &ro);
     signal(SIGINT, old == SIG_ERR ? SIG_DFL : old);
     g_running_ctx = NULL;
     sprout_set_log(ctx, NULL, NULL);

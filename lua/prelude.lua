@@ -32,7 +32,8 @@ local function set_option(path, k, v)
   if not ok then error(path .. ": " .. err, 0) end
 end
 
--- Run a model script. args: outdir, name, steps, stats, set = { key = value }
+-- Run a model script. args: outdir, name, steps, stats, set = { key = value },
+-- resume (continue from the last state in outdir), state_every
 function sprout.run_model(path, args)
   args = args or {}
   local model = sprout.load_model(path)
@@ -47,6 +48,7 @@ function sprout.run_model(path, args)
   sprout.run {
     mesh = model.mesh, interaction = model.interaction, name = name,
     outdir = args.outdir or ("out/" .. name), stats = args.stats, quiet = args.quiet,
+    model = path, resume = args.resume, state_every = args.state_every,
   }
   return model
 end

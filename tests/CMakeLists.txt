@@ -28,3 +28,9 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
 endif()
+
+# Resuming stopped runs: the resumed series byte-identical to an
+# uninterrupted one, and the refusals (docs/checkpoint.md).
+add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh
+         $<TARGET_FILE:sprout_cli> ${CMAKE_SOURCE_DIR})
+set_tests_properties(resume PROPERTIES TIMEOUT 300 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# Resuming a stopped run (docs/checkpoint.md). The model (tests/lua/lib/
+# resume_model.lua) runs on the AMG path with stale preconditioners renewed
+# mid-run, refinement, diffusion with clamps and production, retention and
+# per-element moduli. Each way of stopping it, then `--resume`, must leave
+# every .vtu and the .pvd byte for byte those of the uninterrupted run:
+#   - a run cut off by --steps at a stage, with a state every second stage
+#     and the last state lost, resumed without --steps;
+#   - kill -9 at a random moment after the first stages;
+#   - SIGINT at a random moment (the stopped run writes an extra stage of its
+#     own, which the resumed series must not keep).
+# And refusals, each with a message: no state, a truncated state, a state
+# with one flipped byte, a different option, a changed model file.
+# usage: resume.sh SPROUT SOURCE_DIR
+set -u
+SPROUT=$1
+SRC=$2
+MODEL=$SRC/tests/lua/lib/resume_model.lua
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+cd "$W"
+fails=0
+
+fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+
+# same_series NAME DIR: DIR's .vtu files and .pvd are A's, byte for byte
+same_series() {
+  local name=$1 dir=$2
+  (cd A && ls resume_model-*.vtu resume_model.pvd) >A.list
+  (cd "$dir" && ls resume_model-*.vtu resume_model.pvd) >"$dir.list"
+  if ! cmp -s A.list "$dir.list"; then
+    fail "$name: the series' files differ:"; diff A.list "$dir.list"; return
+  fi
+  local f
+  for f in $(cat A.list); do
+    cmp -s "A/$f" "$dir/$f" || { fail "$name: $f differs from the uninterrupted run's"; return; }
+  done
+  echo "ok $name ($(wc -l <A.list) files identical)"
+}
+
+# expect_refusal NAME PATTERN CMD...: a clean non-zero exit, stderr matches
+expect_refusal() {
+  local name=$1 pat=$2; shift 2
+  "$@" >"$name.out" 2>"$name.err"
+  local rc=$?
+  if [ "$rc" -eq 0 ] || [ "$rc" -ge 128 ]; then
+    fail "$name: exit code $rc (want a refusal)"; cat "$name.err"; return
+  fi
+  grep -Eq -- "$pat" "$name.err" || { fail "$name: stderr does not match /$pat/:"; cat "$name.err"; return; }
+  echo "ok $name"
+}
+
+# wait_for FILE: until FILE exists (up to 60 s)
+wait_for() {
+  for _ in $(seq 600); do [ -e "$1" ] && return 0; sleep 0.1; done
+  return 1
+}
+
+"$SPROUT" run "$MODEL" -o A >A.log 2>&1 || { echo "FAIL the uninterrupted run"; cat A.log; exit 1; }
+[ -s A/resume_model-000010.state ] || fail "no state beside the last stage"
+
+# cut off by --steps at stage 6, with a state every second stage (0, 4 and
+# the last, 6), and stopped as if between stage 6's .vtu and its state:
+# resumed from stage 4 to the model's 10 steps (recomputing stage 6)
+"$SPROUT" run "$MODEL" -o B --steps 6 --state-every 2 >B.log 2>&1 || fail "run B to step 6"
+[ -e B/resume_model-000004.state ] && [ -e B/resume_model-000006.state ] &&
+  [ ! -e B/resume_model-000002.state ] || fail "B: states at stages 0, 4 and the last (6) expected: $(ls B)"
+rm B/resume_model-000006.state
+"$SPROUT" run "$MODEL" -o B --state-every 2 --resume >>B.log 2>&1 || { fail "resume B"; cat B.log; }
+grep -q "resumed from B/resume_model-000004.state" B.log || fail "B did not resume from stage 4"
+same_series steps_cutoff B
+
+# kill -9 at a random moment after stage 2's state is on disk
+"$SPROUT" run "$MODEL" -o K >K.log 2>&1 &
+pid=$!
+wait_for K/resume_model-000002.state || fail "K: no state at stage 2"
+sleep "0.$((RANDOM % 10))"
+kill -9 $pid 2>/dev/null
+wait $pid 2>/dev/null
+"$SPROUT" run "$MODEL" -o K --resume >>K.log 2>&1 || { fail "resume K"; cat K.log; }
+same_series kill9 K
+
+# SIGINT at a random moment: the run stops at the next step, writes that
+# stage (perhaps off the output grid) without a state
+"$SPROUT" run "$MODEL" -o I >I.log 2>&1 &
+pid=$!
+wait_for I/resume_model-000002.state || fail "I: no state at stage 2"
+sleep "0.$((RANDOM % 10))"
+kill -INT $pid 2>/dev/null
+wait $pid
+"$SPROUT" run "$MODEL" -o I --resume >>I.log 2>&1 || { fail "resume I"; cat I.log; }
+same_series sigint I
+
+# refusals
+mkdir -p empty
+expect_refusal no_state "no state file resume_model-NNNNNN.state" "$SPROUT" run "$MODEL" -o empty --resume
+cp -r B T
+S=T/resume_model-000010.state
+head -c $(( $(stat -c %s $S) / 2 )) $S >T/cut && mv T/cut $S
+expect_refusal truncated "resume_model-000010.state: truncated or corrupt state file" \
+  "$SPROUT" run "$MODEL" -o T --resume
+cp B/resume_model-000010.state $S
+printf '\x55' | dd of=$S bs=1 seek=100000 conv=notrunc status=none
+expect_refusal corrupt "resume_model-000010.state: truncated or corrupt state file.*CRC-32" \
+  "$SPROUT" run "$MODEL" -o T --resume
+cp B/resume_model-000010.state $S
+expect_refusal other_option "started with other options: retention 0.5 \(now 0.40" \
+  "$SPROUT" run "$MODEL" -o T --set retention=0.4 --resume
+cp "$MODEL" changed.lua
+"$SPROUT" run changed.lua -o C --steps 2 >C.log 2>&1 || fail "run C"
+echo "-- edited" >>changed.lua
+expect_refusal model_changed "the model file changed.lua has changed" \
+  "$SPROUT" run changed.lua -o C --resume
+cmp -s B/resume_model-000010.state T/resume_model-000010.state || fail "a refused resume changed the state"
+
+[ "$fails" -eq 0 ] && echo "all resume checks passed" || echo "$fails resume checks FAILED"
+exit $((fails > 0))
