@@ -432,6 +432,28 @@ static int m_write_msh(lua_State *L)
     return 0;
 }
 
+/* m:write_state(path), m:read_state(path): the whole state of the mesh,
+ * the options and the solver (docs/checkpoint.md) */
+static int m_write_state(lua_State *L)
+{
+    sprout_mesh *m = check_mesh(L, 1)->m;
+    const char *path = luaL_checkstring(L, 2);
+    sprout_ctx *ctx = get_ctx(L);
+    if (sprout_state_write(ctx, m, path))
+        return raise_ctx(L, ctx);
+    return 0;
+}
+
+static int m_read_state(lua_State *L)
+{
+    sprout_mesh *m = check_mesh(L, 1)->m;
+    const char *path = luaL_checkstring(L, 2);
+    sprout_ctx *ctx = get_ctx(L);
+    if (sprout_state_read(ctx, m, path))
+        return raise_ctx(L, ctx);
+    return 0;
+}
+
 static int m_reset(lua_State *L)
 {
     sprout_mesh_reset(check_mesh(L, 1)->m);
@@ -1089,6 +1111,8 @@ static const luaL_Reg mesh_methods[] = {
     {"shape", m_shape},
     {"write_vtu", m_write_vtu},
     {"write_msh", m_write_msh},
+    {"write_state", m_write_state},
+    {"read_state", m_read_state},
     {"reset", m_reset},
     {"set", m_set},
     {"sets", m_sets},

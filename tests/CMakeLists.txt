@@ -33,4 +33,4 @@ endif()
 # uninterrupted one, and the refusals (docs/checkpoint.md).
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh
          $<TARGET_FILE:sprout_cli> ${CMAKE_SOURCE_DIR})
-set_tests_properties(resume PROPERTIES TIMEOUT 300 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+set_tests_properties(resume PROPERTIES TIMEOUT 900 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

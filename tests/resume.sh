@@ -8,7 +8,9 @@
 #     and the last state lost, resumed without --steps;
 #   - kill -9 at a random moment after the first stages;
 #   - SIGINT at a random moment (the stopped run writes an extra stage of its
-#     own, which the resumed series must not keep).
+#     own, which the resumed series must not keep);
+#   - fig10d, whose set-up phase ends by a flag in a Lua variable, resumed in
+#     its growth phase.
 # And refusals, each with a message: no state, a truncated state, a state
 # with one flipped byte, a different option, a changed model file.
 # usage: resume.sh SPROUT SOURCE_DIR
@@ -23,19 +25,20 @@ fails=0
 
 fail() { echo "FAIL $*"; fails=$((fails + 1)); }
 
-# same_series NAME DIR: DIR's .vtu files and .pvd are A's, byte for byte
+# same_series NAME DIR [REF [SERIES]]: DIR's .vtu files and .pvd are REF's
+# (default A) byte for byte
 same_series() {
-  local name=$1 dir=$2
-  (cd A && ls resume_model-*.vtu resume_model.pvd) >A.list
-  (cd "$dir" && ls resume_model-*.vtu resume_model.pvd) >"$dir.list"
-  if ! cmp -s A.list "$dir.list"; then
-    fail "$name: the series' files differ:"; diff A.list "$dir.list"; return
+  local name=$1 dir=$2 ref=${3:-A} series=${4:-resume_model}
+  (cd "$ref" && ls $series-*.vtu $series.pvd) >"$ref.list"
+  (cd "$dir" && ls $series-*.vtu $series.pvd) >"$dir.list"
+  if ! cmp -s "$ref.list" "$dir.list"; then
+    fail "$name: the series' files differ:"; diff "$ref.list" "$dir.list"; return
   fi
   local f
-  for f in $(cat A.list); do
-    cmp -s "A/$f" "$dir/$f" || { fail "$name: $f differs from the uninterrupted run's"; return; }
+  for f in $(cat "$ref.list"); do
+    cmp -s "$ref/$f" "$dir/$f" || { fail "$name: $f differs from the uninterrupted run's"; return; }
   done
-  echo "ok $name ($(wc -l <A.list) files identical)"
+  echo "ok $name ($(wc -l <"$ref.list") files identical)"
 }
 
 # expect_refusal NAME PATTERN CMD...: a clean non-zero exit, stderr matches
@@ -90,6 +93,16 @@ kill -INT $pid 2>/dev/null
 wait $pid
 "$SPROUT" run "$MODEL" -o I --resume >>I.log 2>&1 || { fail "resume I"; cat I.log; }
 same_series sigint I
+
+# a model of the paper with a set-up phase that its interaction function
+# ends by a flag in a Lua variable (fig10d): resumed during the growth phase
+# (the flag is not saved; the function sets it again, and freezing the
+# frozen morphogen changes nothing)
+F=$SRC/models/fig10d_sphere_pole_source.lua
+"$SPROUT" run "$F" -o F1 --set output_every=5 >F1.log 2>&1 || fail "run fig10d"
+"$SPROUT" run "$F" -o F2 --set output_every=5 --steps 25 >F2.log 2>&1 || fail "run fig10d to 25"
+"$SPROUT" run "$F" -o F2 --set output_every=5 --resume >>F2.log 2>&1 || { fail "resume fig10d"; cat F2.log; }
+same_series fig10d F2 F1 fig10d_sphere_pole_source
 
 # refusals
 mkdir -p empty
