@@ -35,20 +35,24 @@ local function size(path)
 end
 local base = os.tmpname()
 local st, vtu = base .. ".state", base .. ".vtu"
-local tw, tr, tv = {}, {}, {}
+-- wall time (sprout.clock) and processor time of all threads (os.clock)
+local tw, tr, tv, cw, cr = {}, {}, {}, {}, {}
 local other = sprout.sphere { radius = 1, resolution = 2 }
+-- the writes first: a read gives the context's solver to the mesh read
 for k = 1, 5 do
-  local t0 = sprout.clock()
+  local t0, c0 = sprout.clock(), os.clock()
   m:write_state(st)
-  tw[k] = sprout.clock() - t0
+  tw[k], cw[k] = sprout.clock() - t0, os.clock() - c0
   t0 = sprout.clock()
   m:write_vtu(vtu)
   tv[k] = sprout.clock() - t0
-  t0 = sprout.clock()
-  other:read_state(st)
-  tr[k] = sprout.clock() - t0
 end
-print(string.format("%d vertices, %d tets, %d threads: state %.1f MB, write %.3f s, read and rebuild %.3f s; .vtu %.1f MB, %.3f s; step %.3f s (3rd)",
-  m:nvertices(), m:nelements(), sprout.threads(), size(st) / 1e6, median(tw), median(tr),
-  size(vtu) / 1e6, median(tv), steps[3]))
+for k = 1, 5 do
+  local t0, c0 = sprout.clock(), os.clock()
+  other:read_state(st)
+  tr[k], cr[k] = sprout.clock() - t0, os.clock() - c0
+end
+print(string.format("%d vertices, %d tets, %d threads: state %.1f MB, write %.3f s (processor %.3f s); read and rebuild %.3f s (processor %.3f s); .vtu %.1f MB, %.3f s; step %.3f s (3rd)",
+  m:nvertices(), m:nelements(), sprout.threads(), size(st) / 1e6, median(tw), median(cw),
+  median(tr), median(cr), size(vtu) / 1e6, median(tv), steps[3]))
 os.remove(st); os.remove(vtu); os.remove(base)
