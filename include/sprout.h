@@ -311,14 +311,17 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
  * when there is no state, when it is corrupt or truncated, when it was
  * written for another name or (model_path given) another model file, or
  * when an option other than `steps` and `stop` differs from the run's
- * start. Files of the series after the resumed stage are removed. */
+ * start; with resume = 2 those changes are taken instead (and logged), and
+ * the run goes on as one of the changed model. Files of the series after
+ * the resumed stage are removed. */
 typedef struct sprout_run_opts {
     const char *outdir;     /* output directory (created) */
     const char *name;       /* series name: NAME-NNNNNN.vtu, NAME.pvd */
     const char *stats_path; /* per-step timings as JSON, or NULL */
     const char *model_path; /* the model's file, hashed into each state, or NULL */
     int state_every;        /* a state with every k-th stage (and the last); 0: none */
-    int resume;             /* 1: continue from the last state in outdir */
+    int resume;             /* 1: continue from the last state in outdir;
+                               2: even with the model file or options changed */
 } sprout_run_opts;
 int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                     const sprout_run_opts *opts);

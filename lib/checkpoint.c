@@ -334,9 +334,9 @@ static void write_options(writer *w, const sprout_ctx *ctx)
 
 static void write_run(writer *w, const sp_run_record *r)
 {
-    int ints[4] = {r->start_step, r->k, r->nstages, r->state_every};
-    section(w, "run.ints", T_I32, 4, ints);
-    section(w, "run.start_t", T_F64, 1, &r->start_t);
+    int ints[5] = {r->start_step, r->k, r->nstages, r->state_every, r->extent_k};
+    section(w, "run.ints", T_I32, 5, ints);
+    section(w, "run.extent_t", T_F64, 1, &r->extent_t);
     text(w, "run.name", r->name);
     if (r->model_path) {
         text(w, "run.model", r->model_path);
@@ -681,9 +681,9 @@ int sp_state_run(sprout_ctx *ctx, const sp_state *st, sp_run_record *r, int *has
     *has = find(st, "run.ints") != NULL;
     if (!*has)
         return SPROUT_OK;
-    int ints[4], rc;
-    if ((rc = get(ctx, st, "run.ints", T_I32, 4, ints, 1)) < 0 ||
-        (rc = get(ctx, st, "run.start_t", T_F64, 1, &r->start_t, 1)) < 0 ||
+    int ints[5], rc;
+    if ((rc = get(ctx, st, "run.ints", T_I32, 5, ints, 1)) < 0 ||
+        (rc = get(ctx, st, "run.extent_t", T_F64, 1, &r->extent_t, 1)) < 0 ||
         (rc = get_text(ctx, st, "run.name", &r->name, 1)) < 0 ||
         (rc = get_text(ctx, st, "run.model", &r->model_path, 0)) < 0 ||
         (rc = get(ctx, st, "run.start_opts", T_F64, SP_OPT_COUNT, r->start_opts, 1)) < 0)
@@ -697,7 +697,8 @@ int sp_state_run(sprout_ctx *ctx, const sp_state *st, sp_run_record *r, int *has
     r->start_step = ints[0];
     r->k = ints[1];
     r->state_every = ints[3];
-    if (ints[2] < 1 || ints[1] < 0) {
+    r->extent_k = ints[4];
+    if (ints[2] < 1 || ints[1] < 0 || ints[4] < 0 || ints[4] > ints[1]) {
         rc = sp_error(ctx, SPROUT_EPARSE, "%s: run record with %d stages at step %d", st->path,
                       ints[2], ints[1]);
         goto fail;

@@ -17,8 +17,11 @@ typedef struct sp_run_record {
     char *model_path;           /* the model's file as given, or NULL */
     unsigned long long model_hash; /* FNV-1a of its bytes (0 without a model file) */
     int start_step;             /* the mesh's step number when the run started */
-    double start_t;             /* and its time */
     int k;                      /* steps the run had taken at this stage */
+    /* with option `stop`, the run's steps are extent_k plus those from
+     * time extent_t to stop (the start, or a resumption that changed dt) */
+    int extent_k;
+    double extent_t;
     int state_every;            /* a state every this many stages */
     int nstages;                /* the .pvd's entries, this stage the last */
     double *times;

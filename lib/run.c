@@ -203,7 +203,9 @@ static int remove_after(sprout_ctx *ctx, const char *outdir, const char *name, i
 /* The options that only say where a run ends may differ on resumption. */
 static int may_differ(int i) { return i == SP_OPT_STEPS || i == SP_OPT_STOP; }
 
-static int check_options(sprout_ctx *ctx, const char *path, const sp_run_record *rec)
+/* The options that differ from the run's start (steps and stop aside):
+ * refused, or with force logged and kept. */
+static int check_options(sprout_ctx *ctx, const char *path, const sp_run_record *rec, int force)
 {
     char msg[768] = "";
     size_t len = 0;
@@ -219,10 +221,13 @@ static int check_options(sprout_ctx *ctx, const char *path, const sp_run_record 
                                     nd ? ", " : "", nm, then, now);
         nd++;
     }
-    if (nd)
+    if (nd && force)
+        sp_log(ctx, "%s: resuming with options changed since the run started: %s", path, msg);
+    else if (nd)
         return sp_error(ctx, SPROUT_EINVAL,
                         "%s: cannot resume: the run was started with other options: %s; run with "
-                        "the same options (only steps and stop may change)",
+                        "the same options (only steps and stop may change), or resume with the "
+                        "changes on purpose (--resume-changed)",
                         path, msg);
     return SPROUT_OK;
 }
@@ -231,6 +236,7 @@ static int check_options(sprout_ctx *ctx, const char *path, const sp_run_record 
  * from it, the run record into rs, the .pvd rewritten with its entries. */
 static int resume_run(sprout_ctx *ctx, sprout_mesh *m, const sprout_run_opts *o, run_state *rs)
 {
+    int force = o->resume == 2;
     DIR *d = opendir(o->outdir);
     if (!d)
         return sp_error(ctx, SPROUT_EIO, "%s: cannot resume: cannot list the directory: %s",
@@ -269,30 +275,50 @@ static int resume_run(sprout_ctx *ctx, sprout_mesh *m, const sprout_run_opts *o,
         unsigned long long h;
         if ((rc = sp_file_hash(ctx, o->model_path, &h)))
             goto done;
-        if (h != rec.model_hash) {
+        if (h != rec.model_hash && force)
+            sp_log(ctx, "%s: resuming with the model file %s changed since the state was "
+                        "written", path, o->model_path);
+        else if (h != rec.model_hash) {
             rc = sp_error(ctx, SPROUT_EINVAL,
                           "%s: cannot resume: the model file %s has changed since the state was "
-                          "written (from %s; FNV-1a %016llx, now %016llx)",
+                          "written (from %s; FNV-1a %016llx, now %016llx); resume with the "
+                          "change on purpose with --resume-changed",
                           path, o->model_path, rec.model_path, rec.model_hash, h);
             goto done;
         }
     }
-    if ((rc = check_options(ctx, path, &rec)))
+    if ((rc = check_options(ctx, path, &rec, force)))
         goto done;
     /* the options in force at the stage (a model may change them as it
-     * runs), but where the run ends as this call says */
-    double steps = SP_OPT(ctx, SP_OPT_STEPS), stop = SP_OPT(ctx, SP_OPT_STOP);
+     * runs), but where the run ends as this call says, and (force) each
+     * option changed since the start as now */
+    sp_options now = ctx->opt;
     if ((rc = sp_state_apply(ctx, st, m)))
         goto done;
-    SP_OPT(ctx, SP_OPT_STEPS) = steps;
-    SP_OPT(ctx, SP_OPT_STOP) = stop;
-    free(rs->rec.model_path);
-    rs->rec.model_path = rec.model_path;
-    rec.model_path = NULL;
-    rs->rec.model_hash = rec.model_hash;
+    SP_OPT(ctx, SP_OPT_STEPS) = now.v[SP_OPT_STEPS];
+    SP_OPT(ctx, SP_OPT_STOP) = now.v[SP_OPT_STOP];
+    for (int i = 0; force && i < SP_OPT_COUNT; i++)
+        if (memcmp(&now.v[i], &rec.start_opts[i], sizeof now.v[i]) != 0)
+            ctx->opt.v[i] = now.v[i];
+    /* a forced resumption starts a run of the changed model: later states
+     * record it (rs->rec as set up for a new run); otherwise the run goes on */
+    if (!force || memcmp(now.v, rec.start_opts, sizeof rec.start_opts) == 0) {
+        free(rs->rec.model_path);
+        rs->rec.model_path = rec.model_path;
+        rec.model_path = NULL;
+        rs->rec.model_hash = rec.model_hash;
+        memcpy(rs->rec.start_opts, rec.start_opts, sizeof rec.start_opts);
+    }
+    /* the steps to `stop` counted as the run did, unless dt changed now:
+     * then from here */
+    if (memcmp(&now.v[SP_OPT_DT], &rec.start_opts[SP_OPT_DT], sizeof(double)) == 0) {
+        rs->rec.extent_t = rec.extent_t;
+        rs->rec.extent_k = rec.extent_k;
+    } else {
+        rs->rec.extent_t = m->t;
+        rs->rec.extent_k = rec.k;
+    }
     rs->rec.start_step = rec.start_step;
-    rs->rec.start_t = rec.start_t;
-    memcpy(rs->rec.start_opts, rec.start_opts, sizeof rec.start_opts);
     rs->k = rec.k;
     rs->nstages = rs->cap = rec.nstages;
     rs->times = rec.times;
@@ -362,7 +388,7 @@ int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, v
                         strerror(errno));
     rs.rec.state_every = o->state_every;
     rs.rec.start_step = m->step;
-    rs.rec.start_t = m->t;
+    rs.rec.extent_t = m->t;
     memcpy(rs.rec.start_opts, ctx->opt.v, sizeof rs.rec.start_opts);
     if (!(rs.rec.name = strdup(name)) ||
         (o->model_path && !(rs.rec.model_path = strdup(o->model_path)))) {
@@ -390,7 +416,7 @@ int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, v
     int nsteps = (int)SP_OPT(ctx, SP_OPT_STEPS);
     double dt = rs.rec.start_opts[SP_OPT_DT], stop = SP_OPT(ctx, SP_OPT_STOP);
     if (nsteps <= 0)
-        nsteps = (int)ceil((stop - rs.rec.start_t) / dt - 1e-9);
+        nsteps = rs.rec.extent_k + (int)ceil((stop - rs.rec.extent_t) / dt - 1e-9);
     ctx->stats = (sprout_step_stats){0};
     if (!o->resume) {
         rs.prev_ne = m->ne;

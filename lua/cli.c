@@ -3,7 +3,7 @@
  * (as lua.c is of the Lua API).
  *
  *   sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] [--stats FILE.json]
- *              [--resume] [--state-every K]
+ *              [--resume | --resume-changed] [--state-every K]
  *   sprout script FILE.lua [ARGS...]   run a Lua script with `sprout` loaded
  *   sprout options                     list the options, defaults and help
  *   sprout [repl]                      interactive Lua with `sprout` loaded
@@ -58,7 +58,7 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] "
             "[--stats FILE.json]\n"
-            "                  [--resume] [--state-every K]\n"
+            "                  [--resume | --resume-changed] [--state-every K]\n"
             "       sprout script FILE.lua [ARGS...]\n"
             "       sprout options\n"
             "       sprout [repl]\n");
@@ -91,6 +91,8 @@ static int cmd_run(int argc, char **argv)
             stats = argv[++i];
         } else if (!strcmp(a, "--resume")) {
             resume = 1;
+        } else if (!strcmp(a, "--resume-changed")) {
+            resume = 2;
         } else if (!strcmp(a, "--state-every")) {
             every = argv[++i];
         } else if (!strcmp(a, "--set")) {
@@ -158,7 +160,10 @@ static int cmd_run(int argc, char **argv)
         lua_setfield(L, -2, "state_every");
     }
     if (resume) {
-        lua_pushboolean(L, 1);
+        if (resume == 2)
+            lua_pushstring(L, "changed");
+        else
+            lua_pushboolean(L, 1);
         lua_setfield(L, -2, "resume");
     }
     lua_pushstring(L, model);

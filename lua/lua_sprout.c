@@ -1010,8 +1010,8 @@ static int l_option_help(lua_State *L)
 /* ------------------------------------------------------------------ run */
 
 /* sprout.run{mesh = m, interaction = f, outdir = "out", name = "model",
- *            stats = "stats.json", model = "path.lua", resume = false,
- *            state_every = 1} */
+ *            stats = "stats.json", model = "path.lua", resume = false | true |
+ *            "changed", state_every = 1} */
 static int l_run(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
@@ -1036,7 +1036,8 @@ static int l_run(lua_State *L)
     lua_getfield(L, 1, "model");
     const char *model = luaL_optstring(L, -1, NULL);
     lua_getfield(L, 1, "resume");
-    int resume = lua_toboolean(L, -1);
+    int resume = lua_isstring(L, -1) && !strcmp(lua_tostring(L, -1), "changed") ? 2
+                                                                              : lua_toboolean(L, -1);
     lua_getfield(L, 1, "state_every");
     lua_Integer state_every = luaL_optinteger(L, -1, 1);
     if (state_every < 0 || state_every > 1000000000)

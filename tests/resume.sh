@@ -12,7 +12,8 @@
 #   - fig10d, whose set-up phase ends by a flag in a Lua variable, resumed in
 #     its growth phase.
 # And refusals, each with a message: no state, a truncated state, a state
-# with one flipped byte, a different option, a changed model file.
+# with one flipped byte, a different option, a changed model file; and
+# --resume-changed, which takes the change.
 # usage: resume.sh SPROUT SOURCE_DIR
 set -u
 SPROUT=$1
@@ -125,6 +126,13 @@ echo "-- edited" >>changed.lua
 expect_refusal model_changed "the model file changed.lua has changed" \
   "$SPROUT" run changed.lua -o C --resume
 cmp -s B/resume_model-000010.state T/resume_model-000010.state || fail "a refused resume changed the state"
+# the changes taken on purpose: the run goes on as one of the changed model,
+# whose states a plain --resume then accepts
+"$SPROUT" run changed.lua -o C --resume-changed >>C.log 2>&1 || { fail "resume-changed C"; cat C.log; }
+grep -q "resuming with the model file changed.lua changed" C.log || fail "C: the change was not logged"
+[ -e C/changed-000010.state ] || fail "C: --resume-changed did not run to the end"
+"$SPROUT" run changed.lua -o C --resume >>C.log 2>&1 || { fail "plain resume after resume-changed"; cat C.log; }
+echo "ok resume_changed"
 
 [ "$fails" -eq 0 ] && echo "all resume checks passed" || echo "$fails resume checks FAILED"
 exit $((fails > 0))
