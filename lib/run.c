@@ -177,7 +177,8 @@ static long series_step(const char *file, const char *name, const char *ext)
 }
 
 /* The run's files after the stage it resumes from (recomputed, or not
- * part of the series: the extra stage a stopped run writes) go. */
+ * part of the series: the extra stage a stopped run writes) go, and so do
+ * the temporary files of writes a killed run left unfinished. */
 static int remove_after(sprout_ctx *ctx, const char *outdir, const char *name, int step)
 {
     DIR *d = opendir(outdir);
@@ -186,9 +187,9 @@ static int remove_after(sprout_ctx *ctx, const char *outdir, const char *name, i
     struct dirent *de;
     int rc = SPROUT_OK;
     while (!rc && (de = readdir(d))) {
-        const char *exts[2] = {".vtu", ".state"};
-        for (int k = 0; k < 2; k++)
-            if (series_step(de->d_name, name, exts[k]) > step) {
+        const char *exts[4] = {".vtu", ".state", ".vtu.tmp", ".state.tmp"};
+        for (int k = 0; k < 4; k++)
+            if (series_step(de->d_name, name, exts[k]) > (k < 2 ? step : -1)) {
                 char path[1024];
                 snprintf(path, sizeof path, "%s/%s", outdir, de->d_name);
                 if (remove(path) != 0)
