@@ -78,9 +78,10 @@ same_series steps_cutoff B
 "$SPROUT" run "$MODEL" -o K >K.log 2>&1 &
 pid=$!
 wait_for K/resume_model-000002.state || fail "K: no state at stage 2"
-sleep "0.$((RANDOM % 10))"
+sleep "0.0$((RANDOM % 10))"
 kill -9 $pid 2>/dev/null
 wait $pid 2>/dev/null
+echo "   (killed with $(cd K && ls resume_model-*.state | tail -1) the last state)"
 "$SPROUT" run "$MODEL" -o K --resume >>K.log 2>&1 || { fail "resume K"; cat K.log; }
 same_series kill9 K
 
@@ -89,9 +90,10 @@ same_series kill9 K
 "$SPROUT" run "$MODEL" -o I >I.log 2>&1 &
 pid=$!
 wait_for I/resume_model-000002.state || fail "I: no state at stage 2"
-sleep "0.$((RANDOM % 10))"
+sleep "0.0$((RANDOM % 10))"
 kill -INT $pid 2>/dev/null
 wait $pid
+echo "   (interrupted with $(cd I && ls resume_model-*.state | tail -1) the last state)"
 "$SPROUT" run "$MODEL" -o I --resume >>I.log 2>&1 || { fail "resume I"; cat I.log; }
 same_series sigint I
 
