@@ -5,7 +5,10 @@
 -- gradient (so the tissue turns and retained residual strain rotates),
 -- retention 0.5 and stiffer elements in the south. The interaction
 -- function changes the growth from step 6 on, reading the last step's
--- outputs, so the run depends on all of that state.
+-- outputs, so the run depends on all of that state. 10 steps, a stage
+-- every 2: the stale elastic hierarchy is renewed at steps 3 and 7 (CG
+-- slowed down: amg_refresh_iterations 16) and after the refinement of
+-- step 9, so states hold a renewal pending, one done, and none valid.
 local sprout = require "sprout"
 
 local m = sprout.sphere { radius = 1, resolution = 6 }
