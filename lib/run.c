@@ -303,7 +303,7 @@ static int resume_run(sprout_ctx *ctx, sprout_mesh *m, const sprout_run_opts *o,
             ctx->opt.v[i] = now.v[i];
     /* a forced resumption starts a run of the changed model: later states
      * record it (rs->rec as set up for a new run); otherwise the run goes on */
-    if (!force || memcmp(now.v, rec.start_opts, sizeof rec.start_opts) == 0) {
+    if (!force) {
         free(rs->rec.model_path);
         rs->rec.model_path = rec.model_path;
         rec.model_path = NULL;

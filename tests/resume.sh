@@ -123,7 +123,10 @@ cp B/resume_model-000010.state $S
 expect_refusal other_option "started with other options: retention 0.5 \(now 0.40" \
   "$SPROUT" run "$MODEL" -o T --set retention=0.4 --resume
 cp "$MODEL" changed.lua
-"$SPROUT" run changed.lua -o C --steps 2 >C.log 2>&1 || fail "run C"
+# (a whole run, then its stages after 4 removed: as if stopped there, with
+# the options exactly those of the run)
+"$SPROUT" run changed.lua -o C >C.log 2>&1 || fail "run C"
+rm C/changed-0000{06,08,10}.*
 echo "-- edited" >>changed.lua
 expect_refusal model_changed "the model file changed.lua has changed" \
   "$SPROUT" run changed.lua -o C --resume
