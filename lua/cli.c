@@ -5,6 +5,7 @@
  *   sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] [--stats FILE.json]
  *              [--trusted]             run a model, sandboxed unless --trusted
  *              [--png] [--png-field F] a picture per written stage
+ *              [--resume | --resume-changed] [--state-every K]
  *   sprout render STAGE.vtu ...        pictures of stages (lua/cli_render.c)
  *   sprout script FILE.lua [ARGS...]   run a (trusted) Lua script with `sprout` loaded
  *   sprout options                     list the options, defaults and help
@@ -76,6 +77,7 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] "
             "[--stats FILE.json] [--trusted] [--png] [--png-field F]\n"
+            "                  [--resume | --resume-changed] [--state-every K]\n"
             "       sprout render STAGE.vtu [...] [-o OUT.png] [--field F ...] (sprout render -h)\n"
             "       sprout script FILE.lua [ARGS...]\n"
             "       sprout options\n"
@@ -84,8 +86,9 @@ static void usage(FILE *f)
 
 static int cmd_run(int argc, char **argv)
 {
-    const char *model = NULL, *outdir = NULL, *stats = NULL, *steps = NULL, *png_field = NULL;
-    int png = 0;
+    const char *model = NULL, *outdir = NULL, *stats = NULL, *steps = NULL, *png_field = NULL,
+               *every = NULL;
+    int png = 0, resume = 0;
     lua_State *L = new_state();
     lua_getglobal(L, "sprout");
     lua_getfield(L, -1, "run_model");
@@ -100,7 +103,8 @@ static int cmd_run(int argc, char **argv)
             continue;
         }
         if ((!strcmp(a, "-o") || !strcmp(a, "--steps") || !strcmp(a, "--set") ||
-             !strcmp(a, "--stats") || !strcmp(a, "--png-field")) && i + 1 >= argc) {
+             !strcmp(a, "--stats") || !strcmp(a, "--png-field") || !strcmp(a, "--state-every")) &&
+            i + 1 >= argc) {
             fprintf(stderr, "sprout run: %s needs a value\n", a);
             lua_close(L);
             return 2;
@@ -116,6 +120,12 @@ static int cmd_run(int argc, char **argv)
         } else if (!strcmp(a, "--png-field")) {
             png = 1;
             png_field = argv[++i];
+        } else if (!strcmp(a, "--resume")) {
+            resume = 1;
+        } else if (!strcmp(a, "--resume-changed")) {
+            resume = 2;
+        } else if (!strcmp(a, "--state-every")) {
+            every = argv[++i];
         } else if (!strcmp(a, "--set")) {
             const char *kv = argv[++i], *eq = strchr(kv, '=');
             if (!eq || eq == kv) {
@@ -174,6 +184,24 @@ static int cmd_run(int argc, char **argv)
         }
         lua_pushinteger(L, n);
         lua_setfield(L, -2, "steps");
+    }
+    if (every) {
+        char *end;
+        long k = strtol(every, &end, 10);
+        if (*end || !*every || k < 0 || k > 1000000000) {
+            fprintf(stderr, "sprout run: --state-every wants an integer >= 0, got '%s'\n", every);
+            lua_close(L);
+            return 2;
+        }
+        lua_pushinteger(L, k);
+        lua_setfield(L, -2, "state_every");
+    }
+    if (resume) {
+        if (resume == 2)
+            lua_pushstring(L, "changed");
+        else
+            lua_pushboolean(L, 1);
+        lua_setfield(L, -2, "resume");
     }
     lua_pushstring(L, model);
     lua_insert(L, -2);

@@ -749,6 +749,28 @@ static int m_write_msh(lua_State *L)
     return 0;
 }
 
+/* m:write_state(path), m:read_state(path): the whole state of the mesh,
+ * the options and the solver (docs/checkpoint.md) */
+static int m_write_state(lua_State *L)
+{
+    sprout_mesh *m = check_mesh(L, 1)->m;
+    const char *path = luaL_checkstring(L, 2);
+    sprout_ctx *ctx = get_ctx(L);
+    if (sprout_state_write(ctx, m, path))
+        return raise_ctx(L, ctx);
+    return 0;
+}
+
+static int m_read_state(lua_State *L)
+{
+    sprout_mesh *m = check_mesh(L, 1)->m;
+    const char *path = luaL_checkstring(L, 2);
+    sprout_ctx *ctx = get_ctx(L);
+    if (sprout_state_read(ctx, m, path))
+        return raise_ctx(L, ctx);
+    return 0;
+}
+
 static int m_reset(lua_State *L)
 {
     sprout_mesh_reset(check_idle_mesh(L, 1, "reset")->m);
@@ -1645,7 +1667,8 @@ static int l_option_help(lua_State *L)
 /* ------------------------------------------------------------------ run */
 
 /* sprout.run{mesh = m, interaction = f, outdir = "out", name = "model",
- *            stats = "stats.json"} */
+ *            stats = "stats.json", model = "path.lua", resume = false | true |
+ *            "changed", state_every = 1} */
 static int l_run(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
@@ -1665,6 +1688,16 @@ static int l_run(lua_State *L)
     const char *stats = luaL_optstring(L, -1, NULL);
     lua_getfield(L, 1, "quiet");
     int quiet = lua_toboolean(L, -1);
+    /* state files and resumption (docs/checkpoint.md) */
+    lua_getfield(L, 1, "model");
+    const char *model = luaL_optstring(L, -1, NULL);
+    lua_getfield(L, 1, "resume");
+    int resume = lua_isstring(L, -1) && !strcmp(lua_tostring(L, -1), "changed") ? 2
+                                                                              : lua_toboolean(L, -1);
+    lua_getfield(L, 1, "state_every");
+    lua_Integer state_every = luaL_optinteger(L, -1, 1);
+    if (state_every < 0 || state_every > 1000000000)
+        return luaL_error(L, "run: state_every must be in 0..1e9 (got %d)", (int)state_every);
     lctx *c = check_not_running(L, "run");
     sprout_ctx *ctx = c->ctx;
     interaction_ud ud = {L, c, LUA_NOREF, LUA_NOREF};
@@ -1685,7 +1718,8 @@ static int l_run(lua_State *L)
     c->outdir = dir; /* what open_output writes into during the run */
     core_scope cs;
     core_enter(L, &cs, c, lm);
-    int rc = sprout_run(ctx, lm->m, have ? call_interaction : NULL, &ud, outdir, name, stats);
+    sprout_run_opts ro = {outdir, name, stats, model, (int)state_every, resume};
+    int rc = sprout_run_with(ctx, lm->m, have ? call_interaction : NULL, &ud, &ro);
     core_leave(&cs);
     c->outdir = prev_dir;
     free(dir);
@@ -1760,6 +1794,8 @@ static const luaL_Reg mesh_methods[] = {
     {"shape", m_shape},
     {"write_vtu", m_write_vtu},
     {"write_msh", m_write_msh},
+    {"write_state", m_write_state},
+    {"read_state", m_read_state},
     {"reset", m_reset},
     {"set", m_set},
     {"sets", m_sets},

@@ -136,6 +136,7 @@ local function run_model(path, args)
   local ok, err = pcall(sprout.run, {
     mesh = model.mesh, interaction = model.interaction, name = name,
     outdir = outdir, stats = args.stats, quiet = args.quiet,
+    model = path, resume = args.resume, state_every = args.state_every,
   })
   -- args.png (a field name, or "" for the plain shape): a picture of every
   -- stage written, even of a run that failed, next to its .vtu
@@ -168,7 +169,9 @@ function sprout.render_stages(outdir, name, opts)
 end
 
 -- Run a model script. args: outdir, name, steps, stats, quiet, trusted,
--- set = { {key, value}, ... }
+-- set = { {key, value}, ... }, png, resume (true: continue from the last
+-- state in outdir; "changed": even with the model or options changed),
+-- state_every
 function sprout.run_model(path, args)
   local ok, res = pcall(run_model, path, args or {})
   sprout._output_dir(nil)

@@ -85,3 +85,9 @@ if(SPROUT_FUZZ)
     message(WARNING "SPROUT_FUZZ needs clang (CMAKE_C_COMPILER_ID is ${CMAKE_C_COMPILER_ID}): fuzz_msh not built")
   endif()
 endif()
+
+# Resuming stopped runs: the resumed series byte-identical to an
+# uninterrupted one, and the refusals (docs/checkpoint.md).
+add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh
+         $<TARGET_FILE:sprout_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(resume PROPERTIES TIMEOUT 900)

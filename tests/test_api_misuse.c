@@ -615,6 +615,47 @@ static void t_run(void)
     CHECK(sprout_mesh_step_number(mesh) == 0);
 }
 
+static void t_run_with(void)
+{
+    const char *F = "sprout_run_with", *dir = fresh("misuse_run_with");
+    sprout_run_opts o = {dir, "x", NULL, NULL, 1, 0};
+    MISUSE_NOCTX(sprout_run_with(NULL, mesh, NULL, NULL, &o));
+    MISUSE(F, "m", sprout_run_with(ctx, NULL, NULL, NULL, &o));
+    MISUSE(F, "o", sprout_run_with(ctx, mesh, NULL, NULL, NULL));
+    sprout_run_opts bad = o;
+    bad.outdir = NULL;
+    MISUSE(F, "o->outdir", sprout_run_with(ctx, mesh, NULL, NULL, &bad));
+    bad = o;
+    bad.name = NULL;
+    MISUSE(F, "o->name", sprout_run_with(ctx, mesh, NULL, NULL, &bad));
+    bad = o;
+    bad.state_every = -1;
+    MISUSE(F, "state_every", sprout_run_with(ctx, mesh, NULL, NULL, &bad));
+    bad = o;
+    bad.resume = 3;
+    MISUSE(F, "resume", sprout_run_with(ctx, mesh, NULL, NULL, &bad));
+    CHECK(!exists(dir));
+    CHECK(sprout_mesh_step_number(mesh) == 0);
+}
+
+static void t_state_write(void)
+{
+    const char *F = "sprout_state_write", *p = fresh("misuse.state");
+    MISUSE_NOCTX(sprout_state_write(NULL, mesh, p));
+    MISUSE(F, "m", sprout_state_write(ctx, NULL, p));
+    MISUSE(F, "path", sprout_state_write(ctx, mesh, NULL));
+    CHECK(!exists(p));
+}
+
+static void t_state_read(void)
+{
+    const char *F = "sprout_state_read";
+    MISUSE_NOCTX(sprout_state_read(NULL, mesh, "x.state"));
+    MISUSE(F, "m", sprout_state_read(ctx, NULL, "x.state"));
+    MISUSE(F, "path", sprout_state_read(ctx, mesh, NULL));
+    CHECK(sprout_mesh_num_vertices(mesh) == NV);
+}
+
 /* ----------------------------------------------------- version, ABI sizes */
 
 static void t_version(void) { CHECK(strcmp(sprout_version(), SPROUT_VERSION) == 0); }
@@ -714,6 +755,7 @@ static const struct {
     T(field_diffusion), T(field_decay), T(field_production), T(field_clamp),
     T(field_clamps), T(mesh_output), T(step), T(mesh_shape_sized), T(mesh_refine),
     T(mesh_elide), T(write_vtu), T(write_msh), T(write_pvd), T(run),
+    T(run_with), T(state_write), T(state_read),
     T(version), T(version_number), T(render_opts_init), T(render_rgb), T(render_png), T(write_png), T(read_vtu),
 #undef T
 };
