@@ -91,3 +91,8 @@ endif()
 add_test(NAME resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh
          $<TARGET_FILE:sprout_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(resume PROPERTIES TIMEOUT 900)
+
+# A run that fills a small disk stops cleanly and resumes once there is
+# room (needs root to mount a tmpfs: skipped, not passed, without it).
+add_test(NAME full_disk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/full_disk.sh $<TARGET_FILE:sprout_cli>)
+set_tests_properties(full_disk PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
