@@ -24,8 +24,21 @@
  *    on a NULL handle do nothing. Destroying NULL, or a NULL handle, is a
  *    no-op. Bad values of valid arguments (a negative radius, an option out
  *    of its range, a malformed file) stay SPROUT_EINVAL, SPROUT_EPARSE etc.
+ *  - Threads (tests/test_threads.c): a context and the meshes used with it
+ *    belong to one thread at a time; different contexts, each with its own
+ *    meshes, may step in different threads at once, and give the bits one
+ *    thread gives. A step or run started on a context while one is in
+ *    progress on it is refused with SPROUT_EMISUSE: from another thread
+ *    with the code alone (the message belongs to the running thread), from
+ *    the context's own interaction function with a message. Other calls on
+ *    one context from two threads at once are not supported. Callbacks
+ *    (the interaction function, the log) run on the thread that called
+ *    sprout_step or sprout_run and may use the rest of the API on that
+ *    context and mesh (a rule that changes the mesh's size is refused when
+ *    it returns). sprout_interrupt may be called from any thread or a
+ *    signal handler.
  *
- * The mathematics of one growth step is FORMULATION.md section 2.
+ * The mathematics of one growth step is docs/formulation-notes.md's.
  */
 #ifndef SPROUT_H
 #define SPROUT_H

@@ -54,6 +54,20 @@ int sp_error(sprout_ctx *ctx, int code, const char *fmt, ...)
     return code;
 }
 
+int sp_ctx_enter(sprout_ctx *ctx, const char *fn)
+{
+    if (atomic_exchange(&ctx->busy, 1)) {
+        if (pthread_equal(ctx->owner, pthread_self()))
+            return sp_misuse(ctx, fn, "a step or run is in progress on this context (this is "
+                                      "its interaction function)");
+        return SPROUT_EMISUSE;
+    }
+    ctx->owner = pthread_self();
+    return SPROUT_OK;
+}
+
+void sp_ctx_leave(sprout_ctx *ctx) { atomic_store(&ctx->busy, 0); }
+
 int sp_misuse(sprout_ctx *ctx, const char *fn, const char *fmt, ...)
 {
     char what[sizeof ctx->errmsg];

@@ -5,7 +5,9 @@
 #ifndef SPROUT_INTERNAL_H
 #define SPROUT_INTERNAL_H
 
+#include <pthread.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stddef.h>
 
 #include "parallel.h"
@@ -101,6 +103,10 @@ struct sprout_ctx {
     sprout_log_fn log;
     void *log_ud;
     volatile sig_atomic_t interrupted;
+    /* a step or run in progress on this context, and the thread running it
+     * (sp_ctx_enter): a second one is refused, not raced */
+    atomic_int busy;
+    pthread_t owner;
     sp_options opt;
     struct sp_solver *solver;   /* elastic solver cache */
     sp_teamctl team;            /* the team size of its steps (parallel.h) */
@@ -148,6 +154,14 @@ double sp_now(void); /* monotonic seconds */
 #define SP_CHECK_INDEX_RET(ctx, i, n, what, ret)                             \
     SP_CHECK_RET(ctx, (i) >= 0 && (i) < (n), ret, "%s %d out of range [0, %d)", what, (i), (n))
 #define SP_CHECK_INDEX(ctx, i, n, what) SP_CHECK_INDEX_RET(ctx, i, n, what, SPROUT_EMISUSE)
+/* Enter a step or run on ctx: SPROUT_OK, or SPROUT_EMISUSE when one is in
+ * progress already (its own interaction function calling back: with a
+ * message; another thread: the code alone, so as not to write the message
+ * the running thread owns). sp_ctx_leave ends it. */
+int sp_ctx_enter(sprout_ctx *ctx, const char *fn);
+/* sprout_step's body, for a run that has entered the context already */
+int sp_step(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud);
+void sp_ctx_leave(sprout_ctx *ctx);
 /* records "fn: message" with SPROUT_EMISUSE; returns SPROUT_EMISUSE */
 int sp_misuse(sprout_ctx *ctx, const char *fn, const char *fmt, ...)
 #if defined(__GNUC__)

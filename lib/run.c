@@ -464,6 +464,9 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
     return sprout_run_with(ctx, m, fn, ud, &o);
 }
 
+static int run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
+                    const sprout_run_opts *o);
+
 int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                     const sprout_run_opts *o)
 {
@@ -474,6 +477,17 @@ int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, v
     SP_CHECK_PTR(ctx, o->name);
     SP_CHECK(ctx, o->state_every >= 0, "state_every %d is negative", o->state_every);
     SP_CHECK(ctx, o->resume >= 0 && o->resume <= 2, "resume %d is not 0, 1 or 2", o->resume);
+    int rc = sp_ctx_enter(ctx, __func__);
+    if (rc)
+        return rc;
+    rc = run_with(ctx, m, fn, ud, o);
+    sp_ctx_leave(ctx);
+    return rc;
+}
+
+static int run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
+                    const sprout_run_opts *o)
+{
     run_state rs = {0};
     int rc = SPROUT_OK;
     char *stats_tmp = NULL;
@@ -536,7 +550,7 @@ int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, v
             rc = sp_error(ctx, SPROUT_EINTERRUPT, "interrupted after step %d (t = %g)", m->step, m->t);
             break;
         }
-        if ((rc = sprout_step(ctx, m, fn, ud)))
+        if ((rc = sp_step(ctx, m, fn, ud)))
             break;
         rs.k = k;
         rs.split += ctx->stats.edges_split;

@@ -358,6 +358,16 @@ int sprout_step(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void 
 {
     SP_CHECK_CTX(ctx);
     SP_CHECK_PTR(ctx, m); /* fn may be NULL: no interaction */
+    int rc = sp_ctx_enter(ctx, __func__);
+    if (rc)
+        return rc;
+    rc = sp_step(ctx, m, fn, ud);
+    sp_ctx_leave(ctx);
+    return rc;
+}
+
+int sp_step(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud)
+{
     double dt = SP_OPT(ctx, SP_OPT_DT), total = 0;
     if (!(dt > 0))
         return sp_error(ctx, SPROUT_EINVAL, "dt must be positive (got %g)", dt);
