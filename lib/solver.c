@@ -298,6 +298,10 @@ static int pcg_loop(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, 
     for (int it = 1; it <= maxit; it++) {
         sp_pattern_spmv(&ls->pat, ls->vals, p, q);
         double pq = sp_par_dot(p, q, n);
+        if (isnan(pq)) {
+            *rc = sp_error(ctx, SPROUT_ENAN, "the solve met non-finite values (p.Ap = %g)", pq);
+            return 1;
+        }
         if (!(pq > 0)) {
             *rc = sp_error(ctx, SPROUT_ESOLVE, "conjugate gradients broke down (p.Ap = %g)", pq);
             return 1;
@@ -369,6 +373,10 @@ int sp_linsys_solve(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x,
     int n = ls->pat.n, rc;
     double bn = sqrt(sp_par_dot(b, b, n));
     memset(info, 0, sizeof *info);
+    if (!isfinite(bn))
+        return sp_error(ctx, SPROUT_ENAN,
+                        "the right-hand side of the solve is not finite (|b| = %g): sizes or "
+                        "growth beyond what double precision holds in its sums", bn);
     if (bn == 0) {
         memset(x, 0, (size_t)n * sizeof *x);
         return SPROUT_OK;

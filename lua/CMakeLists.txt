@@ -38,6 +38,25 @@ target_link_options(sprout_lua PRIVATE
                     "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/lua_module.map"
                     "LINKER:-z,nodelete")
 
+# The Lua layer for host applications (include/sprout_lua.h): the same
+# objects as a shared library that exports sprout_lua_* and luaopen_sprout,
+# linking libsprout and the system Lua (a host has its own Lua: not built
+# with the vendored one).
+if(NOT TARGET sprout_bundled_lua)
+add_library(sprout_lua_embed SHARED $<TARGET_OBJECTS:sprout_lua_obj>)
+set_target_properties(sprout_lua_embed PROPERTIES OUTPUT_NAME sprout_lua
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                      LINK_DEPENDS ${PROJECT_SOURCE_DIR}/cmake/lua_embed.map)
+target_include_directories(sprout_lua_embed PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sprout_lua_embed PUBLIC sprout ${SPROUT_LUA})
+target_link_options(sprout_lua_embed PRIVATE
+                    "LINKER:--version-script=${PROJECT_SOURCE_DIR}/cmake/lua_embed.map"
+                    "LINKER:-z,nodelete")
+set_target_properties(sprout_lua_embed PROPERTIES EXPORT_NAME sprout_lua)
+add_library(sprout::sprout_lua ALIAS sprout_lua_embed)
+endif()
+
 # the sprout executable, at build/sprout
 add_executable(sprout_cli cli.c cli_render.c $<TARGET_OBJECTS:sprout_lua_obj>)
 target_include_directories(sprout_cli PRIVATE ${PROJECT_SOURCE_DIR}/include)

@@ -35,6 +35,7 @@
 #include <lualib.h>
 
 #include "sprout.h"
+#include "sprout_lua.h"
 
 #define CTX_MT "sprout.context"
 #define MESH_MT "sprout.mesh"
@@ -69,6 +70,8 @@ typedef struct lctx {
     lua_Integer remaining;   /* instructions left to the outermost one */
     int period, exceeded, interrupted;
     char *outdir;            /* the run's output directory (open_output) */
+    int borrowed;            /* ctx is the host's (sprout_lua_open): not destroyed here, and
+                                its log callback is the host's */
 } lctx;
 
 typedef struct lmesh {
@@ -76,6 +79,7 @@ typedef struct lmesh {
     sprout_mesh *m;
     int busy;     /* a step or run of this mesh is in progress */
     int confined; /* made by a sandboxed model: writes only in the output directory */
+    int borrowed; /* the host's (sprout_lua_push_mesh): not destroyed by the gc */
 } lmesh;
 
 enum { VIEW_FIELD, VIEW_X, VIEW_X0, VIEW_PROD };
@@ -171,7 +175,10 @@ static int ctx_gc(lua_State *L)
         return 0;
     if (c->running)
         return luaL_error(L, "the sprout context is in use by a running step");
-    sprout_ctx_destroy(&c->ctx); /* idempotent: NULLs the pointer */
+    if (c->borrowed)
+        c->ctx = NULL; /* the host's, which the host destroys */
+    else
+        sprout_ctx_destroy(&c->ctx); /* idempotent: NULLs the pointer */
     free(c->outdir);
     c->outdir = NULL;
     if (c->alloc) { /* the state frees its remaining blocks through the original */
@@ -233,7 +240,10 @@ static int mesh_gc(lua_State *L)
         return luaL_argerror(L, 1, lua_pushfstring(L, "sprout.mesh expected, got %s", ud_kind(L, 1)));
     if (lm->busy)
         return luaL_error(L, "cannot destroy a mesh that is in a step");
-    sprout_mesh_destroy(&lm->m);
+    if (lm->borrowed)
+        lm->m = NULL; /* the host's mesh (sprout_lua_push_mesh): the host destroys it */
+    else
+        sprout_mesh_destroy(&lm->m);
     return 0;
 }
 
@@ -1713,7 +1723,8 @@ static int l_run(lua_State *L)
         luaL_unref(L, LUA_REGISTRYINDEX, ud.mesh_ref);
         return luaL_error(L, "run: out of memory");
     }
-    if (!quiet)
+    /* a host's context logs through the host's callback */
+    if (!quiet && !c->borrowed)
         sprout_set_log(ctx, log_to_stdout, NULL);
     c->outdir = dir; /* what open_output writes into during the run */
     core_scope cs;
@@ -1723,7 +1734,8 @@ static int l_run(lua_State *L)
     core_leave(&cs);
     c->outdir = prev_dir;
     free(dir);
-    sprout_set_log(ctx, NULL, NULL);
+    if (!c->borrowed)
+        sprout_set_log(ctx, NULL, NULL);
     luaL_unref(L, LUA_REGISTRYINDEX, ud.fn_ref);
     luaL_unref(L, LUA_REGISTRYINDEX, ud.mesh_ref);
     if (rc)
@@ -1846,8 +1858,18 @@ static const luaL_Reg trusted_fns[] = {
     {"_output_dir", l_output_dir},
     {NULL, NULL}};
 
+/* sprout.host_mesh() -> the mesh a host application runs the model on
+ * (sprout_lua_model_load), or nil outside such a host */
+static int l_host_mesh(lua_State *L)
+{
+    lua_getfield(L, LUA_REGISTRYINDEX, "sprout.host_mesh");
+    return 1;
+}
+
 static void add_module_fns(lua_State *L, int sandboxed)
 {
+    lua_pushcfunction(L, l_host_mesh);
+    lua_setfield(L, -2, "host_mesh");
     lua_pushboolean(L, sandboxed);
     luaL_setfuncs(L, sandboxable_fns, 1);
     luaL_setfuncs(L, shared_fns, 0);
@@ -1867,6 +1889,36 @@ static int l_sandbox_module(lua_State *L)
 
 extern const char sprout_prelude_lua[]; /* lua/prelude.lua, compiled in */
 
+/* The context of this Lua state, in the registry: a new one, or (host) the
+ * host's borrowed. Returns NULL out of memory. */
+static lctx *new_lctx(lua_State *L, sprout_ctx *host)
+{
+    lctx *c = lua_newuserdatauv(L, sizeof *c, 0);
+    memset(c, 0, sizeof *c);
+    c->tag = &CTX_TAG;
+    c->instr_limit = DEFAULT_INSTRUCTIONS;
+    c->memory_mib = DEFAULT_MEMORY_MIB;
+    luaL_setmetatable(L, CTX_MT);
+    c->borrowed = host != NULL;
+    c->ctx = host;
+    if ((!host && sprout_ctx_create(&c->ctx)) || !(c->alloc = malloc(sizeof *c->alloc))) {
+        lua_pop(L, 1);
+        return NULL;
+    }
+    /* count the state's bytes from here on: what it holds already, then
+     * every change */
+    lalloc *a = c->alloc;
+    a->orig = lua_getallocf(L, &a->orig_ud);
+    a->used = (size_t)lua_gc(L, LUA_GCCOUNT, 0) * 1024 + (size_t)lua_gc(L, LUA_GCCOUNTB, 0);
+    a->hit = 0;
+    set_memory_limit(c);
+    lua_setallocf(L, limited_alloc, a);
+    lua_pushvalue(L, -1);
+    lua_setfield(L, LUA_REGISTRYINDEX, CTX_KEY);
+    lua_pop(L, 1);
+    return c;
+}
+
 int luaopen_sprout(lua_State *L)
 {
     /* context metatable and the one context of this Lua state */
@@ -1876,25 +1928,8 @@ int luaopen_sprout(lua_State *L)
     }
     lua_pop(L, 1);
     lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
-    if (lua_isnil(L, -1)) {
-        lctx *c = lua_newuserdatauv(L, sizeof *c, 0);
-        memset(c, 0, sizeof *c);
-        c->tag = &CTX_TAG;
-        c->instr_limit = DEFAULT_INSTRUCTIONS;
-        c->memory_mib = DEFAULT_MEMORY_MIB;
-        luaL_setmetatable(L, CTX_MT);
-        if (sprout_ctx_create(&c->ctx) || !(c->alloc = malloc(sizeof *c->alloc)))
-            return luaL_error(L, "sprout: out of memory creating the context");
-        /* count the state's bytes from here on: what it holds already, then
-         * every change */
-        lalloc *a = c->alloc;
-        a->orig = lua_getallocf(L, &a->orig_ud);
-        a->used = (size_t)lua_gc(L, LUA_GCCOUNT, 0) * 1024 + (size_t)lua_gc(L, LUA_GCCOUNTB, 0);
-        a->hit = 0;
-        set_memory_limit(c);
-        lua_setallocf(L, limited_alloc, a);
-        lua_setfield(L, LUA_REGISTRYINDEX, CTX_KEY);
-    }
+    if (lua_isnil(L, -1) && !new_lctx(L, NULL))
+        return luaL_error(L, "sprout: out of memory creating the context");
     lua_pop(L, 1);
 
     if (luaL_newmetatable(L, MESH_MT)) {
@@ -1942,4 +1977,144 @@ int luaopen_sprout(lua_State *L)
     lua_pushvalue(L, -2);
     lua_call(L, 1, 0);
     return 1;
+}
+
+/* ------------------------------------------------- embedding (sprout_lua.h) */
+
+int sprout_lua_open(lua_State *L, sprout_ctx *ctx)
+{
+    if (!L)
+        return SPROUT_EMISUSE;
+    if (ctx) {
+        lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
+        int have = !lua_isnil(L, -1);
+        lua_pop(L, 1);
+        if (have)
+            return sprout_set_error(ctx, SPROUT_EMISUSE,
+                                    "sprout_lua_open: this Lua state has a sprout context already");
+        if (luaL_newmetatable(L, CTX_MT)) {
+            lua_pushcfunction(L, ctx_gc);
+            lua_setfield(L, -2, "__gc");
+        }
+        lua_pop(L, 1);
+        if (!new_lctx(L, ctx))
+            return sprout_set_error(ctx, SPROUT_ENOMEM, "sprout_lua_open: out of memory");
+    }
+    luaL_requiref(L, "sprout", luaopen_sprout, 1);
+    lua_pop(L, 1);
+    return SPROUT_OK;
+}
+
+sprout_ctx *sprout_lua_context(lua_State *L)
+{
+    if (!L)
+        return NULL;
+    lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
+    lctx *c = test_ud(L, -1, &CTX_TAG, sizeof(lctx));
+    lua_pop(L, 1);
+    return c ? c->ctx : NULL;
+}
+
+int sprout_lua_push_mesh(lua_State *L, sprout_mesh *m)
+{
+    if (!L || !m)
+        return SPROUT_EMISUSE;
+    lmesh *lm = push_mesh(L);
+    lm->m = m;
+    lm->borrowed = 1;
+    return SPROUT_OK;
+}
+
+sprout_mesh *sprout_lua_to_mesh(lua_State *L, int idx)
+{
+    if (!L)
+        return NULL;
+    lmesh *lm = test_ud(L, idx, &MESH_TAG, sizeof(lmesh));
+    return lm ? lm->m : NULL;
+}
+
+struct sprout_lua_model {
+    lua_State *L;
+    interaction_ud ud;
+};
+
+int sprout_lua_model_load(lua_State *L, const char *path, sprout_mesh *m, int trusted,
+                          sprout_lua_model **out)
+{
+    sprout_ctx *ctx = sprout_lua_context(L);
+    if (!ctx)
+        return SPROUT_EMISUSE;
+    if (!path || !m || !out)
+        return sprout_set_error(ctx, SPROUT_EMISUSE, "sprout_lua_model_load: %s is NULL",
+                                !path ? "path" : !m ? "m" : "out");
+    *out = NULL;
+    lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY);
+    lctx *c = test_ud(L, -1, &CTX_TAG, sizeof(lctx));
+    lua_pop(L, 1);
+    int top = lua_gettop(L);
+    /* the host's mesh, for the script as sprout.host_mesh() while it loads
+     * and as the interaction function's mesh */
+    lua_getglobal(L, "sprout");
+    if (!lua_istable(L, -1)) {
+        lua_settop(L, top);
+        return sprout_set_error(ctx, SPROUT_EMISUSE, "sprout_lua_model_load: call sprout_lua_open first");
+    }
+    sprout_lua_push_mesh(L, m);
+    lua_setfield(L, LUA_REGISTRYINDEX, "sprout.host_mesh");
+    lua_pushcfunction(L, sprout_lua_traceback);
+    lua_getfield(L, top + 1, "_load_host_model");
+    lua_pushstring(L, path);
+    lua_pushboolean(L, trusted);
+    if (lua_pcall(L, 2, 1, top + 2) != LUA_OK) {
+        int rc = sprout_set_error(ctx, SPROUT_ECALLBACK, "%s", lua_tostring(L, -1));
+        lua_settop(L, top);
+        return rc;
+    }
+    sprout_lua_model *mo = calloc(1, sizeof *mo);
+    if (!mo) {
+        lua_settop(L, top);
+        return sprout_set_error(ctx, SPROUT_ENOMEM, "sprout_lua_model_load: out of memory");
+    }
+    mo->L = L;
+    mo->ud.L = L;
+    mo->ud.c = c;
+    mo->ud.fn_ref = LUA_NOREF;
+    if (lua_isfunction(L, -1)) {
+        lua_pushvalue(L, -1);
+        mo->ud.fn_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    }
+    lua_getfield(L, LUA_REGISTRYINDEX, "sprout.host_mesh");
+    mo->ud.mesh_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+    lua_settop(L, top);
+    *out = mo;
+    return SPROUT_OK;
+}
+
+int sprout_lua_model_interaction(void *model, sprout_ctx *ctx, sprout_mesh *m, double t,
+                                 double dt, int step)
+{
+    sprout_lua_model *mo = model;
+    if (!mo || !ctx)
+        return SPROUT_EMISUSE;
+    if (mo->ud.fn_ref == LUA_NOREF)
+        return SPROUT_OK; /* a model without an interaction function */
+    /* the rule's mesh is the one the model was loaded with */
+    lua_rawgeti(mo->L, LUA_REGISTRYINDEX, mo->ud.mesh_ref);
+    sprout_mesh *mine = sprout_lua_to_mesh(mo->L, -1);
+    lua_pop(mo->L, 1);
+    if (mine != m)
+        return sprout_set_error(ctx, SPROUT_EMISUSE,
+                                "sprout_lua_model_interaction: step %d: the model was loaded for "
+                                "another mesh", step);
+    return call_interaction(&mo->ud, ctx, m, t, dt, step);
+}
+
+void sprout_lua_model_free(sprout_lua_model **p)
+{
+    if (!p || !*p)
+        return;
+    luaL_unref((*p)->L, LUA_REGISTRYINDEX, (*p)->ud.fn_ref);
+    luaL_unref((*p)->L, LUA_REGISTRYINDEX, (*p)->ud.mesh_ref);
+    free(*p);
+    *p = NULL;
 }

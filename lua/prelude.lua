@@ -168,6 +168,23 @@ function sprout.render_stages(outdir, name, opts)
   return (sprout.render_vtu(files, opts or {}))
 end
 
+-- For a host application (sprout_lua_model_load): load a model to run on
+-- the host's mesh (sprout.host_mesh(), which the script uses instead of a
+-- generator of its own), apply its options, return its interaction function.
+function sprout._load_host_model(path, trusted)
+  local model = sprout.load_model(path, { trusted = trusted })
+  local opts, keys = model.options or {}, {}
+  for k in next, opts do keys[#keys + 1] = k end
+  table.sort(keys)
+  for _, k in ipairs(keys) do
+    if not trusted and is_limit(k) then
+      error(string.format("%s: option %s: a sandboxed model cannot change its own limits", path, k), 0)
+    end
+    set_option(path, k, rawget(opts, k))
+  end
+  return model.interaction
+end
+
 -- Run a model script. args: outdir, name, steps, stats, quiet, trusted,
 -- set = { {key, value}, ... }, png, resume (true: continue from the last
 -- state in outdir; "changed": even with the model or options changed),

@@ -14,4 +14,4 @@ set_tests_properties(cli_signals PROPERTIES TIMEOUT 300)
 # The layout is the architecture: the Lua binding and the CLI include only
 # the public header (and Lua's); lib/ is not on their include path either.
 add_test(NAME layout_public_header_only COMMAND bash -c
-  "! grep -nE '^#include \"' ${PROJECT_SOURCE_DIR}/lua/*.c | grep -v '\"sprout.h\"'")
+  "! grep -nE '^#include \"' ${PROJECT_SOURCE_DIR}/lua/*.c | grep -vE '\"sprout(_lua)?.h\"'")

@@ -22,6 +22,9 @@ if cc "$host" $(pkg-config --cflags sprout) "$(pkg-config --variable=libdir spro
 if cmake -S "$SRC/examples/find_package" -B fp -DCMAKE_PREFIX_PATH="$P" > fp.log 2>&1 && cmake --build fp >> fp.log 2>&1 \
    && fp/host_shared >> fp.log 2>&1 && fp/host_static >> fp.log 2>&1; then ok "find_package(sprout CONFIG): sprout::sprout and sprout::sprout_static"
 else bad "find_package" fp.log; fi
+if [ -x fp/lua_host ] && fp/lua_host "$SRC/examples/lua_host/model.lua" lh > lh.log 2>&1 && grep -q "the model grew the host's mesh" lh.log \
+   && [ -f lh/lua_host-000004.vtu ]; then ok "a C host runs a Lua model on its own mesh (sprout::sprout_lua): $(tail -1 lh.log)"
+else bad "lua_host" lh.log; fi
 if cmake -S "$SRC/examples/subdirectory" -B sd -DSPROUT_SOURCE="$SRC" > sd.log 2>&1 \
    && cmake --build sd -j2 --target host >> sd.log 2>&1 && sd/host >> sd.log 2>&1; then ok "add_subdirectory"
 else bad "add_subdirectory" sd.log; fi
