@@ -226,6 +226,7 @@ static lmesh *push_mesh(lua_State *L)
     lm->tag = &MESH_TAG;
     lm->m = NULL;
     lm->busy = 0;
+    lm->borrowed = 0;
     lm->confined = lua_toboolean(L, lua_upvalueindex(1));
     luaL_setmetatable(L, MESH_MT);
     lua_getfield(L, LUA_REGISTRYINDEX, CTX_KEY); /* keep the context alive */
