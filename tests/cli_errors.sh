@@ -135,26 +135,7 @@ else
   echo "FAIL determinism"; fails=$((fails+1))
 fi
 
-# ... and independent of the number of threads: a mesh large enough for
-# the parallel loops and AMG (5,437 vertices), with a diffusing morphogen
-cat > threads.lua <<'EOM'
-local m = sprout.sphere { radius = 1, resolution = 7 }
-m:add_field("GF"); m:diffusion("GF", 0.1); m:decay("GF", 0.5)
-m:plus_org("GF", m:cap({ 0, 0, 1 }, 0.3))
-return { mesh = m, options = { dt = 0.1, steps = 3 },
-  interaction = function(m)
-    local X, Y, Z = m:coords(); local G = m:field("GF")
-    local KP, KR = m:field("KPAR"), m:field("KPER")
-    for i = 1, #X do KP[i] = 0.2 + X[i] ^ 2 + G[i]; KR[i] = 0.1 * Z[i] ^ 2 end
-  end }
-EOM
-OMP_NUM_THREADS=1 "$SPROUT" run threads.lua -o th1 >/dev/null 2>&1 &&
-OMP_NUM_THREADS=2 "$SPROUT" run threads.lua -o th2 >/dev/null 2>&1
-if [ $? -eq 0 ] && cmp -s th1/threads-000003.vtu th2/threads-000003.vtu; then
-  echo "ok   threads: 1 and 2 threads bit-identical"; pass=$((pass+1))
-else
-  echo "FAIL threads: 1 and 2 threads differ (or the run failed)"; fails=$((fails+1))
-fi
+# (independence of thread settings: tests/thread_determinism.sh)
 
 # Ctrl-C: the run stops at the next step boundary, the process ends as
 # killed by SIGINT (status 130, so that a shell loop around it stops too),
