@@ -421,6 +421,7 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
  * the run goes on as one of the changed model. Files of the series after
  * the resumed stage are removed. */
 typedef struct sprout_run_opts {
+    size_t size;            /* sizeof(sprout_run_opts): set by _init, lets the struct grow */
     const char *outdir;     /* output directory (created) */
     const char *name;       /* series name: NAME-NNNNNN.vtu, NAME.pvd */
     const char *stats_path; /* per-step timings as JSON, or NULL */
@@ -429,6 +430,11 @@ typedef struct sprout_run_opts {
     int resume;             /* 1: continue from the last state in outdir;
                                2: even with the model file or options changed */
 } sprout_run_opts;
+/* Defaults: every field 0 or NULL but size and state_every = 1. NULL: a no-op. */
+void sprout_run_opts_init(sprout_run_opts *o);
+/* o must come from sprout_run_opts_init (o->size too small or 0:
+ * SPROUT_EMISUSE); fields a newer header added past o->size take their
+ * defaults. */
 int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                     const sprout_run_opts *opts);
 

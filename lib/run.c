@@ -11,6 +11,7 @@
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -460,19 +461,39 @@ int sprout_run(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *
     SP_CHECK_PTR(ctx, m);
     SP_CHECK_PTR(ctx, outdir);
     SP_CHECK_PTR(ctx, name);
-    sprout_run_opts o = {outdir, name, stats_path, NULL, 1, 0};
+    sprout_run_opts o;
+    sprout_run_opts_init(&o);
+    o.outdir = outdir;
+    o.name = name;
+    o.stats_path = stats_path;
     return sprout_run_with(ctx, m, fn, ud, &o);
 }
 
 static int run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
                     const sprout_run_opts *o);
 
+void sprout_run_opts_init(sprout_run_opts *o)
+{
+    if (!o)
+        return;
+    memset(o, 0, sizeof *o);
+    o->size = sizeof *o;
+    o->state_every = 1;
+}
+
 int sprout_run_with(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
-                    const sprout_run_opts *o)
+                    const sprout_run_opts *opts)
 {
     SP_CHECK_CTX(ctx);
     SP_CHECK_PTR(ctx, m);
-    SP_CHECK_PTR(ctx, o);
+    SP_CHECK_PTR(ctx, opts);
+    SP_CHECK(ctx, opts->size >= offsetof(sprout_run_opts, resume) + sizeof opts->resume,
+             "opts->size %zu: not from sprout_run_opts_init", opts->size);
+    /* the caller's fields, and defaults past them (an older, shorter struct) */
+    sprout_run_opts full, *o = &full;
+    sprout_run_opts_init(&full);
+    memcpy(&full, opts, opts->size < sizeof full ? opts->size : sizeof full);
+    full.size = sizeof full;
     SP_CHECK_PTR(ctx, o->outdir);
     SP_CHECK_PTR(ctx, o->name);
     SP_CHECK(ctx, o->state_every >= 0, "state_every %d is negative", o->state_every);

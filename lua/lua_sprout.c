@@ -1730,7 +1730,14 @@ static int l_run(lua_State *L)
     c->outdir = dir; /* what open_output writes into during the run */
     core_scope cs;
     core_enter(L, &cs, c, lm);
-    sprout_run_opts ro = {outdir, name, stats, model, (int)state_every, resume};
+    sprout_run_opts ro;
+    sprout_run_opts_init(&ro);
+    ro.outdir = outdir;
+    ro.name = name;
+    ro.stats_path = stats;
+    ro.model_path = model;
+    ro.state_every = (int)state_every;
+    ro.resume = resume;
     int rc = sprout_run_with(ctx, lm->m, have ? call_interaction : NULL, &ud, &ro);
     core_leave(&cs);
     c->outdir = prev_dir;

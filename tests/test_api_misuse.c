@@ -618,10 +618,16 @@ static void t_run(void)
 static void t_run_with(void)
 {
     const char *F = "sprout_run_with", *dir = fresh("misuse_run_with");
-    sprout_run_opts o = {dir, "x", NULL, NULL, 1, 0};
+    sprout_run_opts o;
+    sprout_run_opts_init(&o);
+    o.outdir = dir;
+    o.name = "x";
     MISUSE_NOCTX(sprout_run_with(NULL, mesh, NULL, NULL, &o));
     MISUSE(F, "m", sprout_run_with(ctx, NULL, NULL, NULL, &o));
-    MISUSE(F, "o", sprout_run_with(ctx, mesh, NULL, NULL, NULL));
+    MISUSE(F, "opts", sprout_run_with(ctx, mesh, NULL, NULL, NULL));
+    sprout_run_opts bad0 = o;
+    bad0.size = 0;
+    MISUSE(F, "opts->size", sprout_run_with(ctx, mesh, NULL, NULL, &bad0));
     sprout_run_opts bad = o;
     bad.outdir = NULL;
     MISUSE(F, "o->outdir", sprout_run_with(ctx, mesh, NULL, NULL, &bad));
@@ -637,6 +643,8 @@ static void t_run_with(void)
     CHECK(!exists(dir));
     CHECK(sprout_mesh_step_number(mesh) == 0);
 }
+
+static void t_run_opts_init(void) { sprout_run_opts_init(NULL); /* a no-op */ }
 
 static void t_state_write(void)
 {
@@ -755,7 +763,7 @@ static const struct {
     T(field_diffusion), T(field_decay), T(field_production), T(field_clamp),
     T(field_clamps), T(mesh_output), T(step), T(mesh_shape_sized), T(mesh_refine),
     T(mesh_elide), T(write_vtu), T(write_msh), T(write_pvd), T(run),
-    T(run_with), T(state_write), T(state_read),
+    T(run_with), T(run_opts_init), T(state_write), T(state_read),
     T(version), T(version_number), T(render_opts_init), T(render_rgb), T(render_png), T(write_png), T(read_vtu),
 #undef T
 };
