@@ -1,5 +1,5 @@
 -- bench/failure_modes.lua: where the method fails, and how sprout behaves
--- there (FORMULATION 4). Four sweeps, each an error curve plus what
+-- there (the known failure modes (bench/README.md)). Four sweeps, each an error curve plus what
 -- happens at the failure point:
 --  1. time step: fig06b grown to T = 1 with dt from 0.01 to 1 (growth per
 --     step up to 100%), linear and exponential modes, against a dt = 0.0025

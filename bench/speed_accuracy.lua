@@ -2,7 +2,7 @@
 -- exponential target strain) and CalculiX (ccx, C3D4 with the eigenstrain
 -- as thermal expansion), on scenes with exact answers:
 --  * fig06b / fig06c: first-step radial displacement rate of a unit sphere
---    against the exact solution for the step's eigenstrain (FORMULATION 3),
+--    against the exact solution for the step's eigenstrain (the exact solutions of docs/formulation-notes.md),
 --    nu = 0 and 0.3, on sphere meshes of ~1k to ~100k vertices, each
 --    written as .msh and read back by sprout (and converted for ccx);
 --  * the fig12b/fig15 block: uniform growth along two linear polarisers,

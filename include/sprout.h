@@ -250,7 +250,7 @@ int sprout_mesh_set_element_young(sprout_ctx *ctx, sprout_mesh *m, int e, double
  * Morphogens: named per-vertex scalars. KPAR, KPAR2, KPER, POL, POL2
  * always exist. Field data are read through sprout_field_read (const) and
  * written through sprout_field_write, which records that the model set the
- * field (FORMULATION 2.4: KPAR2 "never set" changes the single-polarity
+ * field (formulation step 4: KPAR2 "never set" changes the single-polarity
  * rule). Pointers are valid until the mesh next changes size. A field index
  * f outside [0, field_count) is misuse: SPROUT_EMISUSE from the calls with
  * a context, the neutral value below from the others. */
@@ -271,7 +271,7 @@ double *sprout_field_write(sprout_mesh *m, int f);
  * bad f: 0. */
 int sprout_field_was_set(const sprout_mesh *m, int f);
 
-/* Dynamics of a morphogen (FORMULATION 2.2): diffusion coefficient D >= 0,
+/* Dynamics of a morphogen (formulation step 2): diffusion coefficient D >= 0,
  * decay rate a >= 0, per-vertex production p, and per-vertex clamps (a
  * clamped vertex keeps the value the model gave it: +ORG / -ORG organisers).
  * A morphogen with D = a = 0 and no production is fixed in the tissue. */
@@ -292,7 +292,7 @@ int sprout_field_clamp(sprout_ctx *ctx, sprout_mesh *m, int f, int v, int on);
 const unsigned char *sprout_field_clamps(const sprout_mesh *m, int f);
 
 /* ---------------------------------------------------------------- outputs
- * Per-element results of the last step (FORMULATION 2.8), as rates. */
+ * Per-element results of the last step (formulation step 8), as rates. */
 enum sprout_output {
     SPROUT_OUT_SPECIFIED_GROWTH,   /* 9 per element, G_e */
     SPROUT_OUT_RESULTANT_GROWTH,   /* 9 per element, sym(grad u)/dt */
@@ -360,7 +360,7 @@ int sprout_mesh_shape_sized(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape 
 #define sprout_mesh_shape(ctx, m, out) sprout_mesh_shape_sized((ctx), (m), (out), sizeof *(out))
 
 /* ------------------------------------------------------------ refinement
- * FORMULATION 2.9. Run by sprout_step after the move when options `refine`
+ * formulation step 9. Run by sprout_step after the move when options `refine`
  * / `elide` are 1; callable directly too. They change the mesh size: field
  * pointers and vertex or element sets obtained before are invalid
  * afterwards. */

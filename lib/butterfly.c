@@ -1,6 +1,6 @@
 /*
  * butterfly.c: butterfly subdivision (Dyn, Levin & Gregory, ACM TOG 1990)
- * for the new vertex of a split surface edge (FORMULATION 2.9; the paper's
+ * for the new vertex of a split surface edge (formulation step 9; the paper's
  * section 2.2, figure 5).
  *
  * For the surface edge (a,b) with the two surface triangles (a,b,c) and

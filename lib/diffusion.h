@@ -1,4 +1,4 @@
-/* diffusion.h: morphogen diffusion, decay and production (FORMULATION 2.2). */
+/* diffusion.h: morphogen diffusion, decay and production (formulation step 2). */
 #ifndef SPROUT_DIFFUSION_H
 #define SPROUT_DIFFUSION_H
 #include "internal.h"

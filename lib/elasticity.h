@@ -1,4 +1,4 @@
-/* elasticity.h: the elastic solve of a growth step (FORMULATION 2.6). */
+/* elasticity.h: the elastic solve of a growth step (formulation step 6). */
 #ifndef SPROUT_ELASTICITY_H
 #define SPROUT_ELASTICITY_H
 #include "internal.h"
@@ -13,7 +13,7 @@ typedef struct sp_elastic_result {
 /* Solve for the displacement increment u (3*nv) minimising
  * W(u) = 1/2 sum_e int (eps(u) - eps*_e) : C : (eps(u) - eps*_e) dV on the
  * current geometry. eps: 9 per element quadrature point. Rigid motions are
- * removed as FORMULATION 2.6 says (or the mesh's fixed axes used). */
+ * removed as formulation step 6 says (or the mesh's fixed axes used). */
 int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
                      const double *eps,
                      double *u, sp_elastic_result *res);

@@ -1,5 +1,5 @@
 /*
- * elide.c: thin-element elision (GFtbox style; FORMULATION 4, "very thin or
+ * elide.c: thin-element elision (GFtbox style; the known failure modes (bench/README.md), "very thin or
  * flat elements"). See docs/refinement.md.
  *
  * An element is thin when its largest face area exceeds elide_ratio times

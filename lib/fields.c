@@ -1,6 +1,6 @@
 /*
  * fields.c: morphogens, named per-vertex scalars owned by the mesh
- * (FORMULATION section 1).
+ * (docs/formulation-notes.md).
  */
 #include <math.h>
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-/* growth.h: specified growth tensors and target strains (FORMULATION 2.4-2.5). */
+/* growth.h: specified growth tensors and target strains (formulation steps 4-5). */
 #ifndef SPROUT_GROWTH_H
 #define SPROUT_GROWTH_H
 #include "internal.h"

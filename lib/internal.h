@@ -32,7 +32,7 @@ typedef struct sp_field {
     char name[SP_MAX_FIELD_NAME];
     double *v;        /* nv values */
     int was_set;
-    /* dynamics (FORMULATION 2.2); all zero/NULL = fixed in the tissue */
+    /* dynamics (formulation step 2); all zero/NULL = fixed in the tissue */
     double D;         /* diffusion coefficient, length^2/time */
     double decay;     /* decay rate a, 1/time */
     double *prod;     /* nv production rates, NULL = none */

@@ -1,6 +1,6 @@
 /*
  * linalg3.c: 3x3 symmetric eigen-decomposition, the matrix exponential of a
- * symmetric matrix (FORMULATION 2.5, Phi exponential) and the rotation of a
+ * symmetric matrix (formulation step 5, Phi exponential) and the rotation of a
  * polar decomposition (the rotation Q_e that carries retained residual
  * strain with the tissue).
  */

@@ -1,4 +1,4 @@
-/* polarity.h: per-element polarity frames (FORMULATION 2.3). */
+/* polarity.h: per-element polarity frames (formulation step 3). */
 #ifndef SPROUT_POLARITY_H
 #define SPROUT_POLARITY_H
 #include "internal.h"

@@ -1,5 +1,5 @@
 /*
- * refine.c: dynamic refinement of tetrahedral meshes (FORMULATION 2.9; the
+ * refine.c: dynamic refinement of tetrahedral meshes (formulation step 9; the
  * paper's section 2.2, figures 3 and 4). See docs/refinement.md.
  *
  *  1. Edges longer than the threshold are selected (in one pass).

@@ -1,7 +1,7 @@
 /*
  * refine.h: private interface of dynamic refinement (lib/refine.c),
  * butterfly placement (lib/butterfly.c) and elision (lib/elide.c).
- * FORMULATION 2.9; docs/refinement.md. Not API: exposed for tests.
+ * formulation step 9; docs/refinement.md. Not API: exposed for tests.
  */
 #ifndef SPROUT_REFINE_H
 #define SPROUT_REFINE_H
@@ -47,7 +47,7 @@ typedef struct sp_edges {
 int sp_edges_build(sprout_ctx *ctx, const sprout_mesh *m, sp_edges *E);
 void sp_edges_free(sp_edges *E);
 
-/* The reduction of FORMULATION 2.9: repeatedly drop, from every face with
+/* The reduction of formulation step 9: repeatedly drop, from every face with
  * exactly two selected edges, the shorter (len; ties: the edge whose
  * (min vertex, max vertex) is smaller is dropped), until every face has 0,
  * 1 or 3. sel is 1 per edge, modified in place. Returns the edges dropped. */

@@ -1,5 +1,5 @@
 /*
- * solver.c: sparse SPD solves with CHOLMOD (FORMULATION 2.6: K u = f to
+ * solver.c: sparse SPD solves with CHOLMOD (formulation step 6: K u = f to
  * relative residual <= 1e-8). Analyse once per topology, factorize when the
  * values change, solve many times; Common->status checked after each call;
  * CHOLMOD's printing switched off (the library never prints).

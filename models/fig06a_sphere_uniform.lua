@@ -1,6 +1,6 @@
 -- fig06a: uniform isotropic growth of a unit sphere (paper Fig. 6a).
 -- Shows: the sphere stays a sphere and grows, with zero residual strain;
--- the radial displacement rate is u(r) = r (FORMULATION 3), reproduced to
+-- the radial displacement rate is u(r) = r (the exact solutions of docs/formulation-notes.md), reproduced to
 -- round-off on any mesh (tests/lua/fig06_exact.lua).
 -- Start: unit sphere, resolution 6 (2,397 vertices, 11,400 tets): uniform
 -- growth is exact on any mesh, so the coarsest that looks round suffices.

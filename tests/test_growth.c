@@ -1,6 +1,6 @@
 /*
  * test_growth.c: the specified growth tensor in every polarity case of
- * FORMULATION 2.3-2.4, the target strain (Phi linear and exponential,
+ * formulation steps 3-4, the target strain (Phi linear and exponential,
  * retention), and the 3x3 kernels it rests on.
  */
 #include <math.h>

@@ -1,6 +1,6 @@
 /*
  * test_refine.c: dynamic refinement and thin-element elision
- * (FORMULATION 2.9; docs/refinement.md).
+ * (formulation step 9; docs/refinement.md).
  *  - validity after every operation: faces shared by at most two tets, the
  *    surface closed and 2-manifold with Euler characteristic 2, positive
  *    volumes, no duplicate elements, every vertex used;

@@ -1,5 +1,5 @@
 /*
- * test_step.c: the growth step against exact answers (FORMULATION 3):
+ * test_step.c: the growth step against exact answers (the exact solutions of docs/formulation-notes.md):
  * patch test on an irregular mesh, uniform isotropic growth of a sphere and
  * a cube (exponential: e^{kT} whatever dt; linear: (1 + k dt)^{T/dt}),
  * uniform anisotropic growth along one and two linear polarisers, no net

@@ -1,4 +1,4 @@
--- Morphogen dynamics (FORMULATION 2.2 and 3): exact linear steady profile
+-- Morphogen dynamics (formulation step 2 and 3): exact linear steady profile
 -- between clamped faces; cosh profile with decay, error falling with
 -- refinement; conservation with zero flux; production with decay reaching
 -- p/a (and the exact per-vertex update at D = 0); implicit Euler stable and

@@ -1,4 +1,4 @@
--- Fig. 6 quantitatively (FORMULATION 3): the first-step radial displacement
+-- Fig. 6 quantitatively (the exact solutions of docs/formulation-notes.md): the first-step radial displacement
 -- rate of a unit sphere under isotropic growth g(r), against
 --   u(r) = ((1+nu)/(1-nu)) I(r)/r^2 + (2(1-2nu)/(1-nu)) I(1) r,  I(r) = int_0^r g s^2 ds
 -- for g = 1, r^2, 1 - r^2, nu = 0 and 0.3, on four mesh sizes. Asserts the

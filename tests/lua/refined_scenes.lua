@@ -1,4 +1,4 @@
--- The refined scenes (SCENES.md: fig13, fig16e-k, fig17 must run with dynamic
+-- The refined scenes (fig13, fig16e-k, fig17 run with dynamic
 -- refinement): every model is run in full, and
 --   * the minimum element quality (mean ratio, m:quality, over all elements)
 --     is sampled at every step (before each step's interaction, i.e. after the

@@ -1,4 +1,4 @@
--- Retained residual strain (FORMULATION 2.5): with retention S = 1 the
+-- Retained residual strain (formulation step 5): with retention S = 1 the
 -- residual of one step is carried into the next, rotated with the tissue:
 -- the stored residual_strain equals residual_strain_rate * dt turned by the
 -- element's rotation (same norm and trace, different entries where the

@@ -1,4 +1,4 @@
--- fig08 and fig09a-b (SCENES.md): isotropic growth of a cube, run in full.
+-- fig08 and fig09a-b: isotropic growth of a cube, run in full.
 --   fig08: the corners protrude and vorticity is non-zero, where the
 --          sphere with radial growth (fig06b) has essentially none;
 --   fig09a-b: residual strain clearly non-zero, vorticity non-zero, the

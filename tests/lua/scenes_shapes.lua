@@ -1,4 +1,4 @@
--- The unrefined scenes of issue 3 (SCENES.md: fig10, fig12, fig15; fig13 and
+-- The unrefined scenes (docs/scenes.md: fig10, fig12, fig15; fig13 and
 -- fig16e-g now run with refinement and are checked by refined_scenes.lua):
 -- every model is run in full (sprout.run_model) and its final form is
 -- checked by number against what the figure shows.
@@ -121,7 +121,7 @@ do
   check(r > 0.05, "fig10d: residual strain should be clearly non-zero")
 end
 
--- fig13 and fig16e-g run with dynamic refinement (SCENES.md) and are grown
+-- fig13 and fig16e-g run with dynamic refinement and are grown
 -- much further: their checks (the same forms, tighter thresholds, plus the
 -- minimum quality throughout the run) are in tests/lua/refined_scenes.lua.
 
