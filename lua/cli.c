@@ -4,6 +4,8 @@
  *
  *   sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] [--stats FILE.json]
  *              [--trusted]             run a model, sandboxed unless --trusted
+ *              [--param name=value ...] [--params] [--sweep name=v1,v2,...]
+ *                                      the model's parameters (sprout.params)
  *              [--png] [--png-field F] a picture per written stage
  *   sprout render STAGE.vtu ...        pictures of stages (lua/cli_render.c)
  *   sprout script FILE.lua [ARGS...]   run a (trusted) Lua script with `sprout` loaded
@@ -76,10 +78,69 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: sprout run MODEL.lua [-o DIR] [--steps N] [--set key=value ...] "
             "[--stats FILE.json] [--trusted] [--png] [--png-field F]\n"
+            "                  [--param name=value ...] [--params] [--sweep name=v1,v2,...]\n"
             "       sprout render STAGE.vtu [...] [-o OUT.png] [--field F ...] (sprout render -h)\n"
             "       sprout script FILE.lua [ARGS...]\n"
             "       sprout options\n"
             "       sprout [repl]\n");
+}
+
+/* The message handler of `sprout run`: the error as raised, with no
+ * traceback of its own (the prelude's errors are the user's: a missing
+ * file, an unknown option), and the frames of sprout's own prelude and
+ * glue taken out of a traceback a model's error carries, so that what is
+ * left points into the model. */
+static int run_message(lua_State *L)
+{
+    static const char *const glue[] = {"sprout/prelude.lua", "(...tail calls...)",
+                                       "[C]: in function 'pcall'", "[C]: in function 'error'",
+                                       "[C]: in function 'sprout.run'",
+                                       "[C]: in function 'sprout._call_limited'", NULL};
+    const char *msg = lua_tostring(L, 1);
+    if (!msg) {
+        lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
+        return 1;
+    }
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    const char *tb = strstr(msg, "\nstack traceback:");
+    luaL_addlstring(&b, msg, tb ? (size_t)(tb - msg) : strlen(msg));
+    if (tb) {
+        const char *p = tb + 1, *end;
+        for (; *p; p = *end ? end + 1 : end) {
+            end = strchr(p, '\n');
+            if (!end)
+                end = p + strlen(p);
+            int skip = 0;
+            for (int i = 0; glue[i] && !skip; i++) {
+                const char *hit = strstr(p, glue[i]);
+                skip = hit && hit < end;
+            }
+            if (!skip) {
+                luaL_addchar(&b, '\n');
+                luaL_addlstring(&b, p, (size_t)(end - p));
+            }
+        }
+    }
+    luaL_pushresult(&b);
+    return 1;
+}
+
+/* numbers stay numbers, words (growth_mode=linear) stay strings */
+static void push_value(lua_State *L, const char *s, size_t n)
+{
+    lua_pushlstring(L, s, n);
+    if (lua_stringtonumber(L, lua_tostring(L, -1)) != 0)
+        lua_remove(L, -2);
+}
+
+/* name=value, or a usage error */
+static const char *split_kv(const char *flag, const char *kv)
+{
+    const char *eq = strchr(kv, '=');
+    if (!eq || eq == kv)
+        fprintf(stderr, "sprout run: %s wants name=value, got '%s'\n", flag, kv);
+    return eq && eq != kv ? eq : NULL;
 }
 
 static int cmd_run(int argc, char **argv)
@@ -90,17 +151,26 @@ static int cmd_run(int argc, char **argv)
     lua_getglobal(L, "sprout");
     lua_getfield(L, -1, "run_model");
     lua_remove(L, -2);
+    int args_idx = lua_gettop(L) + 1;
     lua_newtable(L); /* args */
     lua_newtable(L); /* args.set */
-    int nset = 0, trusted = 0;
+    lua_newtable(L); /* args.params */
+    lua_insert(L, -2);
+    int nset = 0, trusted = 0, list_params = 0;
+    const char *sweep = NULL;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--trusted")) {
             trusted = 1;
             continue;
         }
+        if (!strcmp(a, "--params")) {
+            list_params = 1;
+            continue;
+        }
         if ((!strcmp(a, "-o") || !strcmp(a, "--steps") || !strcmp(a, "--set") ||
-             !strcmp(a, "--stats") || !strcmp(a, "--png-field")) && i + 1 >= argc) {
+             !strcmp(a, "--stats") || !strcmp(a, "--png-field") || !strcmp(a, "--param") ||
+             !strcmp(a, "--sweep")) && i + 1 >= argc) {
             fprintf(stderr, "sprout run: %s needs a value\n", a);
             lua_close(L);
             return 2;
@@ -117,20 +187,35 @@ static int cmd_run(int argc, char **argv)
             png = 1;
             png_field = argv[++i];
         } else if (!strcmp(a, "--set")) {
-            const char *kv = argv[++i], *eq = strchr(kv, '=');
-            if (!eq || eq == kv) {
-                fprintf(stderr, "sprout run: --set wants key=value, got '%s'\n", kv);
+            const char *kv = argv[++i], *eq = split_kv(a, kv);
+            if (!eq) {
                 lua_close(L);
                 return 2;
             }
             lua_createtable(L, 2, 0);
             lua_pushlstring(L, kv, (size_t)(eq - kv));
             lua_rawseti(L, -2, 1);
-            /* numbers stay numbers, words (growth_mode=linear) stay strings */
-            if (lua_stringtonumber(L, eq + 1) == 0)
-                lua_pushstring(L, eq + 1);
+            push_value(L, eq + 1, strlen(eq + 1));
             lua_rawseti(L, -2, 2);
             lua_rawseti(L, -2, ++nset);
+        } else if (!strcmp(a, "--param")) {
+            const char *kv = argv[++i], *eq = split_kv(a, kv);
+            if (!eq) {
+                lua_close(L);
+                return 2;
+            }
+            lua_pushlstring(L, kv, (size_t)(eq - kv));
+            push_value(L, eq + 1, strlen(eq + 1));
+            lua_rawset(L, -4); /* args.params, below args.set */
+        } else if (!strcmp(a, "--sweep")) {
+            sweep = argv[++i];
+            const char *eq = split_kv(a, sweep);
+            if (!eq || !eq[1]) {
+                if (eq)
+                    fprintf(stderr, "sprout run: --sweep wants name=v1,v2,..., got '%s'\n", sweep);
+                lua_close(L);
+                return 2;
+            }
         } else if (a[0] == '-') {
             fprintf(stderr, "sprout run: unknown flag '%s'\n", a);
             usage(stderr);
@@ -149,7 +234,35 @@ static int cmd_run(int argc, char **argv)
         lua_close(L);
         return 2;
     }
-    lua_setfield(L, -2, "set");
+    lua_setfield(L, args_idx, "set");
+    lua_setfield(L, args_idx, "params");
+    if (list_params) {
+        lua_pushboolean(L, 1);
+        lua_setfield(L, -2, "list_params");
+    }
+    if (sweep) { /* args.sweep = {name, {v1, v2, ...}} */
+        const char *eq = strchr(sweep, '='), *p = eq + 1;
+        lua_createtable(L, 2, 0);
+        lua_pushlstring(L, sweep, (size_t)(eq - sweep));
+        lua_rawseti(L, -2, 1);
+        lua_newtable(L);
+        for (int k = 1;; k++) {
+            const char *comma = strchr(p, ',');
+            size_t n = comma ? (size_t)(comma - p) : strlen(p);
+            if (n == 0) {
+                fprintf(stderr, "sprout run: --sweep '%s' has an empty value\n", sweep);
+                lua_close(L);
+                return 2;
+            }
+            push_value(L, p, n);
+            lua_rawseti(L, -2, k);
+            if (!comma)
+                break;
+            p = comma + 1;
+        }
+        lua_rawseti(L, -2, 2);
+        lua_setfield(L, -2, "sweep");
+    }
     lua_pushboolean(L, trusted);
     lua_setfield(L, -2, "trusted");
     if (outdir) {
@@ -178,7 +291,22 @@ static int cmd_run(int argc, char **argv)
     lua_pushstring(L, model);
     lua_insert(L, -2);
     sprout_lua_catch_signals(L);
-    int rc = docall(L, 2, 0);
+    lua_pushcfunction(L, run_message);
+    lua_insert(L, -4);
+    int rc = lua_pcall(L, 2, 1, -4) != LUA_OK;
+    if (rc)
+        fprintf(stderr, "sprout: %s\n", lua_tostring(L, -1));
+    if (rc == 0 && list_params) { /* the model's parameters, not run */
+        lua_getfield(L, -1, "param_list");
+        for (lua_Integer i = 1; lua_geti(L, -1, i) == LUA_TTABLE; i++) {
+            lua_getfield(L, -1, "name");
+            lua_getfield(L, -2, "value");
+            lua_getfield(L, -3, "help");
+            const char *value = luaL_tolstring(L, -2, NULL); /* pushed: name at -4, help at -2 */
+            printf("%-22s %-12s %s\n", lua_tostring(L, -4), value, lua_tostring(L, -2));
+            lua_pop(L, 5);
+        }
+    }
     lua_close(L);
     return finish(rc);
 }

@@ -182,9 +182,50 @@ static int ctx_gc(lua_State *L)
     return 0;
 }
 
+/* The progress line of a run on a terminal: step i of N, model time, the
+ * last step's time and an estimate of the time left, redrawn in place
+ * before each step; a stage line (the log) first erases it. */
+typedef struct progress {
+    int on, shown, first, total;
+    double t_start, t_last;
+} progress;
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void progress_clear(progress *p)
+{
+    if (p && p->shown) {
+        fputs("\r\033[K", stdout);
+        fflush(stdout);
+        p->shown = 0;
+    }
+}
+
+static void progress_show(progress *p, double t, int step)
+{
+    double now = now_seconds();
+    int done = step - p->first - 1; /* steps finished before this one */
+    char left[48] = "";
+    if (done > 0 && p->total > done)
+        snprintf(left, sizeof left, ", about %.0f s left",
+                 (now - p->t_start) / done * (p->total - done));
+    char last[48] = "";
+    if (done > 0)
+        snprintf(last, sizeof last, ", last step %.2f s", now - p->t_last);
+    printf("\r\033[Kstep %d of %d, t = %.4g%s%s", step - p->first, p->total, t, last, left);
+    fflush(stdout);
+    p->shown = 1;
+    p->t_last = now;
+}
+
 static void log_to_stdout(void *ud, const char *msg)
 {
-    (void)ud;
+    progress_clear(ud);
     fputs(msg, stdout);
     fputc('\n', stdout);
     fflush(stdout);
@@ -237,8 +278,34 @@ static int mesh_gc(lua_State *L)
     return 0;
 }
 
+/* A table argument names only the keys it may have: a typo is an error
+ * naming the key and the function, not a silent default. keys: NULL-ended. */
+static void check_keys(lua_State *L, int t, const char *fname, const char *const keys[])
+{
+    lua_pushnil(L);
+    while (lua_next(L, t)) {
+        lua_pop(L, 1);
+        int ok = 0;
+        if (lua_type(L, -1) == LUA_TSTRING)
+            for (int i = 0; keys[i] && !ok; i++)
+                ok = !strcmp(lua_tostring(L, -1), keys[i]);
+        if (!ok) {
+            luaL_Buffer b;
+            luaL_buffinit(L, &b);
+            for (int i = 0; keys[i]; i++) {
+                luaL_addstring(&b, i ? ", " : "");
+                luaL_addstring(&b, keys[i]);
+            }
+            luaL_pushresult(&b);
+            const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tostring(L, -2)
+                                                            : luaL_typename(L, -2);
+            luaL_error(L, "%s: unknown key '%s' (expected %s)", fname, k, lua_tostring(L, -1));
+        }
+    }
+}
+
 /* An integer option of a constructor table, checked whole and in range. */
-static int opt_int(lua_State *L, int t, const char *key, int def, int lo, int hi)
+static int opt_int(lua_State *L, int t, const char *fname, const char *key, int def, int lo, int hi)
 {
     lua_getfield(L, t, key);
     if (lua_isnil(L, -1)) {
@@ -248,28 +315,36 @@ static int opt_int(lua_State *L, int t, const char *key, int def, int lo, int hi
     int isint;
     lua_Integer v = lua_tointegerx(L, -1, &isint);
     if (!isint || lua_type(L, -1) != LUA_TNUMBER)
-        luaL_error(L, "'%s' must be an integer, got %s", key,
+        luaL_error(L, "%s: '%s' must be an integer, got %s", fname, key,
                    lua_type(L, -1) == LUA_TNUMBER ? lua_pushfstring(L, "%f", lua_tonumber(L, -1))
                                                    : luaL_typename(L, -1));
     if (v < lo || v > hi)
-        luaL_error(L, "'%s' = %I out of range %d..%d", key, v, lo, hi);
+        luaL_error(L, "%s: '%s' = %I out of range %d..%d", fname, key, v, lo, hi);
     lua_pop(L, 1);
     return (int)v;
 }
 
-static double opt_number(lua_State *L, int t, const char *key, double def)
+static double opt_number(lua_State *L, int t, const char *fname, const char *key, double def)
 {
     lua_getfield(L, t, key);
-    double v = luaL_optnumber(L, -1, def);
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        return def;
+    }
+    if (lua_type(L, -1) != LUA_TNUMBER)
+        luaL_error(L, "%s: '%s' must be a number, got %s", fname, key, luaL_typename(L, -1));
+    double v = lua_tonumber(L, -1);
     lua_pop(L, 1);
     return v;
 }
 
 static int l_sphere(lua_State *L)
 {
+    static const char *const keys[] = {"radius", "resolution", NULL};
     luaL_checktype(L, 1, LUA_TTABLE);
-    double r = opt_number(L, 1, "radius", 1.0);
-    int res = opt_int(L, 1, "resolution", 8, INT_MIN, INT_MAX);
+    check_keys(L, 1, "sphere", keys);
+    double r = opt_number(L, 1, "sphere", "radius", 1.0);
+    int res = opt_int(L, 1, "sphere", "resolution", 8, INT_MIN, INT_MAX);
     sprout_ctx *ctx = get_ctx(L);
     lmesh *lm = push_mesh(L);
     if (sprout_mesh_sphere(ctx, r, res, &lm->m))
@@ -279,9 +354,11 @@ static int l_sphere(lua_State *L)
 
 static int l_cube(lua_State *L)
 {
+    static const char *const keys[] = {"semidiameter", "divisions", NULL};
     luaL_checktype(L, 1, LUA_TTABLE);
-    double a = opt_number(L, 1, "semidiameter", 1.0);
-    int n = opt_int(L, 1, "divisions", 8, INT_MIN, INT_MAX);
+    check_keys(L, 1, "cube", keys);
+    double a = opt_number(L, 1, "cube", "semidiameter", 1.0);
+    int n = opt_int(L, 1, "cube", "divisions", 8, INT_MIN, INT_MAX);
     sprout_ctx *ctx = get_ctx(L);
     lmesh *lm = push_mesh(L);
     if (sprout_mesh_cube(ctx, a, n, &lm->m))
@@ -289,26 +366,39 @@ static int l_cube(lua_State *L)
     return 1;
 }
 
+/* {a, b, c}: exactly three numbers */
 static void read_triple(lua_State *L, int t, const char *key, double out[3], double def)
 {
     lua_getfield(L, t, key);
     for (int k = 0; k < 3; k++)
         out[k] = def;
     if (lua_istable(L, -1)) {
+        int n = 0;
+        lua_pushnil(L);
+        while (lua_next(L, -2)) {
+            lua_pop(L, 1);
+            n++;
+        }
         for (int k = 0; k < 3; k++) {
             lua_geti(L, -1, k + 1);
-            out[k] = luaL_checknumber(L, -1);
+            if (lua_type(L, -1) != LUA_TNUMBER || n != 3)
+                luaL_error(L, "box: '%s' must be a table of three numbers {x, y, z}, got %d entries%s",
+                           key, n, lua_type(L, -1) == LUA_TNUMBER || n != 3 ? "" : " (not all numbers)");
+            out[k] = lua_tonumber(L, -1);
             lua_pop(L, 1);
         }
     } else if (!lua_isnil(L, -1)) {
-        luaL_error(L, "box: '%s' must be a table of three numbers", key);
+        luaL_error(L, "box: '%s' must be a table of three numbers {x, y, z}, got %s", key,
+                   luaL_typename(L, -1));
     }
     lua_pop(L, 1);
 }
 
 static int l_box(lua_State *L)
 {
+    static const char *const keys[] = {"half", "divisions", NULL};
     luaL_checktype(L, 1, LUA_TTABLE);
+    check_keys(L, 1, "box", keys);
     double half[3], nd[3];
     int n[3];
     read_triple(L, 1, "half", half, 1.0);
@@ -1331,6 +1421,7 @@ typedef struct interaction_ud {
     lua_State *L;
     lctx *c; /* held by the run: not looked up in the registry, which a script can change */
     int fn_ref, mesh_ref;
+    progress *prog; /* NULL: no progress line */
 } interaction_ud;
 
 /* The message handler of every protected call (the CLI's too): the error
@@ -1356,6 +1447,10 @@ static int call_interaction(void *vud, sprout_ctx *ctx, sprout_mesh *m, double t
     interaction_ud *ud = vud;
     lua_State *L = ud->L;
     lctx *c = ud->c;
+    if (ud->prog)
+        progress_show(ud->prog, t, step);
+    if (ud->fn_ref == LUA_NOREF) /* the progress line only */
+        return 0;
     int top = lua_gettop(L);
     if (!lua_checkstack(L, 8))
         return sprout_set_error(ctx, SPROUT_ENOMEM, "step %d: no Lua stack for the interaction function", step);
@@ -1443,7 +1538,7 @@ static int m_step(lua_State *L)
     lmesh *lm = check_mesh(L, 1);
     lctx *c = check_not_running(L, "step");
     sprout_ctx *ctx = c->ctx;
-    interaction_ud ud = {L, c, LUA_NOREF, LUA_NOREF};
+    interaction_ud ud = {L, c, LUA_NOREF, LUA_NOREF, NULL};
     int have = !lua_isnoneornil(L, 2);
     if (have) {
         luaL_checktype(L, 2, LUA_TFUNCTION);
@@ -1648,7 +1743,10 @@ static int l_option_help(lua_State *L)
  *            stats = "stats.json"} */
 static int l_run(lua_State *L)
 {
+    static const char *const keys[] = {"mesh", "interaction", "outdir", "name", "stats",
+                                       "quiet", "progress", NULL};
     luaL_checktype(L, 1, LUA_TTABLE);
+    check_keys(L, 1, "run", keys);
     lua_getfield(L, 1, "mesh");
     lmesh *lm = check_mesh(L, -1);
     int mesh_idx = lua_gettop(L);
@@ -1665,9 +1763,12 @@ static int l_run(lua_State *L)
     const char *stats = luaL_optstring(L, -1, NULL);
     lua_getfield(L, 1, "quiet");
     int quiet = lua_toboolean(L, -1);
+    /* progress: default on when stdout is a terminal (and not quiet) */
+    lua_getfield(L, 1, "progress");
+    int show = lua_isnil(L, -1) ? !quiet && isatty(STDOUT_FILENO) : lua_toboolean(L, -1);
     lctx *c = check_not_running(L, "run");
     sprout_ctx *ctx = c->ctx;
-    interaction_ud ud = {L, c, LUA_NOREF, LUA_NOREF};
+    interaction_ud ud = {L, c, LUA_NOREF, LUA_NOREF, NULL};
     if (have) {
         lua_pushvalue(L, fn_idx);
         ud.fn_ref = luaL_ref(L, LUA_REGISTRYINDEX);
@@ -1680,13 +1781,25 @@ static int l_run(lua_State *L)
         luaL_unref(L, LUA_REGISTRYINDEX, ud.mesh_ref);
         return luaL_error(L, "run: out of memory");
     }
+    progress prog = {0};
+    if (show) {
+        int steps = (int)sprout_option_number(ctx, "steps");
+        double dt = sprout_option_number(ctx, "dt"), stop = sprout_option_number(ctx, "stop");
+        double n = steps > 0 ? steps : ceil((stop - sprout_mesh_time(lm->m)) / dt - 1e-9);
+        prog.on = 1;
+        prog.total = n > 0 && n < INT_MAX ? (int)n : 0;
+        prog.first = sprout_mesh_step_number(lm->m);
+        prog.t_start = prog.t_last = now_seconds();
+        ud.prog = &prog;
+    }
     if (!quiet)
-        sprout_set_log(ctx, log_to_stdout, NULL);
+        sprout_set_log(ctx, log_to_stdout, &prog);
     c->outdir = dir; /* what open_output writes into during the run */
     core_scope cs;
     core_enter(L, &cs, c, lm);
-    int rc = sprout_run(ctx, lm->m, have ? call_interaction : NULL, &ud, outdir, name, stats);
+    int rc = sprout_run(ctx, lm->m, have || show ? call_interaction : NULL, &ud, outdir, name, stats);
     core_leave(&cs);
+    progress_clear(&prog);
     c->outdir = prev_dir;
     free(dir);
     sprout_set_log(ctx, NULL, NULL);

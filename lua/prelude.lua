@@ -5,6 +5,70 @@ local sprout = ...
 local MODEL_KEYS = { mesh = true, options = true, interaction = true, name = true,
                      description = true }
 
+-- The parameters of the model being loaded: what the host overrides
+-- (--param, --set) and what the model declares with sprout.params. nil
+-- outside load_model: sprout.params then returns the defaults.
+local param_state = nil
+
+local function param_value(name, default, given, where)
+  local t = type(default)
+  if t == "number" then
+    local v = tonumber(given)
+    if v == nil then
+      error(string.format("%s: parameter %s wants a number, got '%s'", where, name, tostring(given)), 0)
+    end
+    return v
+  elseif t == "boolean" then
+    if given == true or given == "true" or given == 1 or given == "1" then return true end
+    if given == false or given == "false" or given == 0 or given == "0" then return false end
+    error(string.format("%s: parameter %s wants true or false, got '%s'", where, name, tostring(given)), 0)
+  end
+  return tostring(given)
+end
+
+-- P = sprout.params{ rate = 1, shape = {"disc", "help text"}, ... }: the
+-- model's parameters, each a default (number, string or boolean) or
+-- {default, help}. Returns the values the run uses: the defaults, or what
+-- --param / --set (run_model's params and set) gave. Keys are read raw.
+function sprout.params(decl)
+  if type(decl) ~= "table" then error("params: want a table { name = default or {default, help}, ... }", 2) end
+  local st, values, names = param_state, {}, {}
+  for name in next, decl do
+    if type(name) ~= "string" or not name:match("^[%a_][%w_]*$") then
+      error("params: a parameter name must be an identifier, got " .. tostring(name), 2)
+    end
+    names[#names + 1] = name
+  end
+  table.sort(names) -- listed, and checked, in a fixed order
+  for _, name in ipairs(names) do
+    local d = rawget(decl, name)
+    local default, help = d, ""
+    if type(d) == "table" then
+      default, help = rawget(d, 1), rawget(d, 2) or ""
+      for k in next, d do
+        if k ~= 1 and k ~= 2 then
+          error(string.format("params: %s: want {default, help}, got key '%s'", name, tostring(k)), 2)
+        end
+      end
+      if type(help) ~= "string" then error("params: " .. name .. ": help must be a string", 2) end
+    end
+    local t = type(default)
+    if t ~= "number" and t ~= "string" and t ~= "boolean" then
+      error(string.format("params: %s: the default must be a number, string or boolean, got %s", name, t), 2)
+    end
+    local v = default
+    if st then
+      if st.declared[name] then error("params: parameter " .. name .. " declared twice", 2) end
+      local given, from = st.given[name], st.from[name]
+      if given ~= nil then v = param_value(name, default, given, from); st.used[name] = true end
+      st.declared[name] = { name = name, default = default, help = help, value = v }
+      st.order[#st.order + 1] = name
+    end
+    values[name] = v
+  end
+  return values
+end
+
 -- The sandbox of an untrusted model: the base library without the file
 -- loaders, string, table, math and utf8 (copies, so that a model cannot
 -- change them for the host), text chunks only, require of "sprout" only,
@@ -58,23 +122,57 @@ local function sandbox_env()
     error(string.format("require '%s': a sandboxed model can require only \"sprout\" (run it trusted, --trusted, for other modules)",
                         tostring(name)), 2)
   end
+  module.params = sprout.params
   env.sprout = module
   env._G = env
   return env
+end
+
+local function set_option(path, k, v)
+  local ok, err = pcall(sprout.options, { [k] = v })
+  if not ok then error(path .. ": " .. err, 0) end
+end
+
+local function is_limit(k) return type(k) == "string" and k:match("^lua_") end
+
+local function is_option(k)
+  for _, o in ipairs(sprout.option_help()) do if o.name == k then return true end end
+  return false
+end
+
+local function names_of(list)
+  local n = {}
+  for _, d in ipairs(list) do n[#n + 1] = d.name end
+  return #n > 0 and table.concat(n, ", ") or "none"
 end
 
 -- Load a model script: it returns a table
 --   { mesh = <mesh>, options = { dt = ..., ... }, interaction = function(m, t, dt, step) end }
 -- Sandboxed unless opts.trusted. The top level runs under the same limits
 -- as an interaction call. The model is read raw (no metamethod of it runs
--- here) into a new table.
+-- here) into a new table. Then the model's options are set, and those of
+-- opts.set ({ {name, value}, ... }) that are not parameters.
+-- opts.params = { name = value }: parameter overrides (unknown names are
+-- errors). The returned model has params (name -> value used) and
+-- param_list ({name, default, help, value} in declaration order).
 function sprout.load_model(path, opts)
   opts = opts or {}
   local trusted = opts.trusted
+  local st = { given = {}, from = {}, used = {}, declared = {}, order = {} }
+  for k, v in pairs(opts.params or {}) do st.given[k], st.from[k] = v, "--param " .. tostring(k) end
+  local set_options = {}
+  for _, kv in ipairs(opts.set or {}) do
+    -- the user's limits hold from the model's top level on
+    if is_limit(kv[1]) then set_option("--set", kv[1], kv[2])
+    elseif st.given[kv[1]] == nil then st.given[kv[1]], st.from[kv[1]] = kv[2], "--set " .. tostring(kv[1]) end
+  end
   local chunk, err
   if trusted then chunk, err = loadfile(path) else chunk, err = loadfile(path, "t", sandbox_env()) end
   if not chunk then error(err, 0) end
-  local result = sprout._call_limited(path .. ": the model's top level", chunk, path)
+  param_state = st
+  local ok, result = pcall(sprout._call_limited, path .. ": the model's top level", chunk, path)
+  param_state = nil
+  if not ok then error(result, 0) end
   if type(result) ~= "table" then
     error(path .. ": a model script must return a table { mesh = ..., interaction = ... }", 0)
   end
@@ -96,28 +194,31 @@ function sprout.load_model(path, opts)
   if model.name ~= nil and (type(model.name) ~= "string" or not model.name:match("^[%w_%-][%w_%-%.]*$")) then
     error(path .. ": name must be a plain file name (letters, digits, '_', '-', '.')", 0)
   end
-  return model
-end
-
-local function set_option(path, k, v)
-  local ok, err = pcall(sprout.options, { [k] = v })
-  if not ok then error(path .. ": " .. err, 0) end
-end
-
-local function is_limit(k) return type(k) == "string" and k:match("^lua_") end
-
-local function run_model(path, args)
-  local trusted = args.trusted
-  -- the user's limits hold from the model's top level on
-  for _, kv in ipairs(args.set or {}) do
-    if is_limit(kv[1]) then set_option("--set", kv[1], kv[2]) end
+  model.param_list, model.params = {}, {}
+  for _, name in ipairs(st.order) do
+    local d = st.declared[name]
+    model.param_list[#model.param_list + 1] = d
+    model.params[name] = d.value
   end
-  local base = args.name or path:match("([^/]+)%.lua$") or "model"
-  sprout._output_dir(args.outdir or ("out/" .. base))
-  local model = sprout.load_model(path, { trusted = trusted })
+  for k in pairs(opts.params or {}) do
+    if not st.used[k] then
+      error(string.format("--param %s: %s has no parameter %s (it declares: %s)", tostring(k), path,
+                          tostring(k), names_of(model.param_list)), 0)
+    end
+  end
+  for _, kv in ipairs(opts.set or {}) do
+    local k = kv[1]
+    if not is_limit(k) and not st.used[k] then
+      if not is_option(k) then
+        error(string.format("--set: unknown option '%s', nor a parameter of %s (its parameters: %s; `sprout options` lists the options)",
+                            tostring(k), path, names_of(model.param_list)), 0)
+      end
+      set_options[#set_options + 1] = kv
+    end
+  end
   -- options in a fixed order, so that errors are deterministic; read raw
-  local opts, keys = model.options or {}, {}
-  for k in next, opts do
+  local mopts, keys = model.options or {}, {}
+  for k in next, mopts do
     if type(k) ~= "string" then error(path .. ": option names must be strings", 0) end
     keys[#keys + 1] = k
   end
@@ -127,25 +228,76 @@ local function run_model(path, args)
       error(string.format("%s: option %s: a sandboxed model cannot change its own limits (set it with --set, or run the model trusted)",
                           path, k), 0)
     end
-    set_option(path, k, rawget(opts, k))
+    set_option(path, k, rawget(mopts, k))
   end
-  for _, kv in ipairs(args.set or {}) do set_option("--set", kv[1], kv[2]) end
+  for _, kv in ipairs(set_options) do set_option("--set", kv[1], kv[2]) end
+  return model
+end
+
+local function run_one(path, args, outdir, stats)
+  local base = args.name or path:match("([^/]+)%.lua$") or "model"
+  sprout._output_dir(outdir)
+  local model = sprout.load_model(path, { trusted = args.trusted, params = args.params, set = args.set })
+  if args.list_params then return model end
   if args.steps then set_option("--steps", "steps", args.steps) end
   local name = args.name or model.name or base
-  local outdir = args.outdir or ("out/" .. base)
   local ok, err = pcall(sprout.run, {
     mesh = model.mesh, interaction = model.interaction, name = name,
-    outdir = outdir, stats = args.stats, quiet = args.quiet,
+    outdir = outdir, stats = stats, quiet = args.quiet, progress = args.progress,
   })
   -- args.png (a field name, or "" for the plain shape): a picture of every
   -- stage written, even of a run that failed, next to its .vtu
   -- and, with args.stats, the run's summary plot beside the stats file
   if args.png then
     sprout.render_stages(outdir, name, { field = args.png ~= "" and args.png or nil })
-    if args.stats then sprout.plot_stats(args.stats, (args.stats:gsub("%.json$", "")) .. ".svg", name) end
+    if stats then sprout.plot_stats(stats, (stats:gsub("%.json$", "")) .. ".svg", name) end
   end
   if not ok then error(err, 0) end
   return model
+end
+
+local RUN_ARGS = { outdir = true, name = true, steps = true, stats = true, quiet = true, trusted = true,
+                   set = true, params = true, sweep = true, list_params = true, png = true, progress = true }
+
+-- Every run starts from the options it found and leaves them as they were:
+-- a model's options (and --set) do not leak into the next run of the state.
+local function with_options_restored(f, ...)
+  local saved = sprout.options()
+  local res = table.pack(pcall(f, ...))
+  sprout._output_dir(nil)
+  sprout.options(saved)
+  if not res[1] then error(res[2], 0) end
+  return table.unpack(res, 2, res.n)
+end
+
+local function run_model(path, args)
+  for k in pairs(args) do
+    if not RUN_ARGS[k] then
+      error(string.format("run_model: unknown argument '%s' (expected outdir, name, steps, stats, quiet, trusted, set, params, sweep, list_params, png, progress)",
+                          tostring(k)), 0)
+    end
+  end
+  local base = args.name or path:match("([^/]+)%.lua$") or "model"
+  local outdir = args.outdir or ("out/" .. base)
+  if not args.sweep then return with_options_restored(run_one, path, args, outdir, args.stats) end
+  -- a sweep: { name, {v1, v2, ...} }, one run per value into outdir/name=value
+  local pname, values = args.sweep[1], args.sweep[2]
+  if type(pname) ~= "string" or type(values) ~= "table" or #values == 0 then
+    error("run_model: sweep wants { parameter, {value, ...} }", 0)
+  end
+  local models = {}
+  for i, v in ipairs(values) do
+    local a = {}
+    for k, x in pairs(args) do a[k] = x end
+    a.params = {}
+    for k, x in pairs(args.params or {}) do a.params[k] = x end
+    a.params[pname] = v
+    local tag = pname .. "=" .. tostring(v)
+    local stats = args.stats and ((args.stats:gsub("%.json$", "")) .. "-" .. tag .. ".json")
+    if not args.quiet and not args.list_params then print(string.format("sweep %d/%d: %s", i, #values, tag)) end
+    models[i] = with_options_restored(run_one, path, a, outdir .. "/" .. tag, stats)
+  end
+  return models[#models], models
 end
 
 -- The stages of the series outdir/name.pvd, as paths.
@@ -168,12 +320,11 @@ function sprout.render_stages(outdir, name, opts)
 end
 
 -- Run a model script. args: outdir, name, steps, stats, quiet, trusted,
--- set = { {key, value}, ... }
+-- set = { {key, value}, ... }, params = { name = value }, sweep = { name,
+-- {values} }, list_params (load only), png, progress. The options are as
+-- before the call when it returns.
 function sprout.run_model(path, args)
-  local ok, res = pcall(run_model, path, args or {})
-  sprout._output_dir(nil)
-  if not ok then error(res, 0) end
-  return res
+  return run_model(path, args or {})
 end
 
 local M = sprout.mesh_methods
