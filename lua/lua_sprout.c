@@ -212,7 +212,7 @@ static void progress_show(progress *p, double t, int step)
     int done = step - p->first - 1; /* steps finished before this one */
     char left[48] = "";
     if (done > 0 && p->total > done)
-        snprintf(left, sizeof left, ", about %.0f s left",
+        snprintf(left, sizeof left, ", about %.3g s left",
                  (now - p->t_start) / done * (p->total - done));
     char last[48] = "";
     if (done > 0)

@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# `sprout run` with model parameters (--params, --param, --set, --sweep),
+# user errors without sprout's own traceback, and the progress line: drawn
+# on a terminal, absent from a pipe.
+# usage: cli_runs.sh SPROUT
+set -u
+SPROUT=$1
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+cd "$W"
+fails=0
+pass=0
+ok() { echo "ok   $1"; pass=$((pass+1)); }
+bad() { echo "FAIL $1"; fails=$((fails+1)); }
+
+cat > grow.lua <<'EOM'
+local sprout = require "sprout"
+local P = sprout.params { rate = { 1, "growth rate per unit time" }, divisions = 2 }
+return { mesh = sprout.cube { divisions = P.divisions }, options = { dt = 0.1, steps = 3 },
+  interaction = function(m) m:growth(P.rate, P.rate, 0) end }
+EOM
+
+# --params lists name, value used and help, and runs nothing
+"$SPROUT" run grow.lua --params --param rate=3 -o p0 >params.out 2>&1
+if grep -Eq '^rate +3 +growth rate per unit time$' params.out && grep -Eq '^divisions +2 *$' params.out \
+   && [ ! -e p0/grow.pvd ]; then ok params_list; else bad params_list; cat params.out; fi
+
+# --param and --set change what the model builds and grows
+"$SPROUT" run grow.lua -o d >/dev/null 2>&1
+"$SPROUT" run grow.lua -o d2 >/dev/null 2>&1
+"$SPROUT" run grow.lua -o r2 --param rate=2 >/dev/null 2>&1
+"$SPROUT" run grow.lua -o s3 --set divisions=3 --set rate=2 >/dev/null 2>&1
+if cmp -s d/grow-000003.vtu d2/grow-000003.vtu && ! cmp -s d/grow-000003.vtu r2/grow-000003.vtu \
+   && cmp -s d/grow-000000.vtu r2/grow-000000.vtu && grep -q 'NumberOfCells="162"' s3/grow-000000.vtu; then
+  ok params_override
+else bad params_override; fi
+
+# unknown names are refused, naming what the model declares
+for c in "--param rte=2|has no parameter rte (it declares: divisions, rate)" \
+         "--set rte=2|unknown option 'rte'" "--param rate=fast|parameter rate wants a number"; do
+  args=${c%%|*} want=${c#*|}
+  # shellcheck disable=SC2086
+  if "$SPROUT" run grow.lua -o e $args >e.out 2>e.err; then bad "refuse '$args': exit 0"
+  elif grep -qF -- "$want" e.err && ! grep -q prelude.lua e.err; then ok "refuse '$args'"
+  else bad "refuse '$args'"; cat e.err; fi
+done
+
+# user errors: the message, no traceback through sprout's prelude
+"$SPROUT" run nope.lua >/dev/null 2>nope.err
+if [ "$(wc -l <nope.err)" -eq 1 ] && grep -q 'nope\.lua' nope.err; then ok missing_file; else bad missing_file; cat nope.err; fi
+cat > boom.lua <<'EOM'
+local sprout = require "sprout"
+return { mesh = sprout.cube { divisions = 1 }, options = { dt = 0.1, steps = 2 },
+  interaction = function(m, t, dt, step) if step == 2 then error("boom") end end }
+EOM
+"$SPROUT" run boom.lua -o b >/dev/null 2>boom.err
+if [ "$(grep -c 'stack traceback' boom.err)" -eq 1 ] && grep -q 'boom\.lua:3' boom.err && ! grep -q prelude.lua boom.err; then
+  ok one_traceback
+else bad one_traceback; cat boom.err; fi
+
+# a sweep: one folder per value, each as the single run with that value
+"$SPROUT" run grow.lua -o sw --sweep rate=1,2 >sweep.out 2>&1
+if cmp -s sw/rate=1/grow-000003.vtu d/grow-000003.vtu && cmp -s sw/rate=2/grow-000003.vtu r2/grow-000003.vtu; then
+  ok sweep
+else bad sweep; cat sweep.out; fi
+
+# progress: nothing extra in a pipe; on a terminal (script(1)) the line is drawn
+"$SPROUT" run grow.lua -o q1 >pipe.out 2>&1
+if ! grep -q 'step 1 of' pipe.out && ! grep -q $'\r' pipe.out; then ok progress_pipe; else bad progress_pipe; fi
+if command -v script >/dev/null; then
+  script -qec "'$SPROUT' run grow.lua -o q2" /dev/null >tty.out 2>&1
+  if grep -q 'step 3 of 3, t = 0.2, last step' tty.out && grep -q $'\r\033\\[K' tty.out; then ok progress_tty
+  else bad progress_tty; cat -v tty.out; fi
+else
+  bad "progress_tty: script(1) is not installed"
+fi
+
+echo "$pass passed, $fails failed"
+[ "$fails" -eq 0 ]
