@@ -14,9 +14,15 @@
 -- at the end (the affine stretch is exact whatever the quality); above 0.1
 -- to T = 2.1 (length 16.3).
 -- Run: build/sprout run models/fig12b_cube_kpar.lua -o /tmp/fig12b_cube_kpar
+-- Parameters: `--param kpar=2`, `--param kper=0.5` (`--params` lists them).
 local sprout = require "sprout"
 
-local T_SETUP, T_GROW, DT = 2.0, 1.5, 0.1
+local P = sprout.params {
+  kpar = { 1, "growth rate along grad POL" },
+  kper = { 0, "growth rate across grad POL" },
+  t_grow = { 1.5, "growth time after the set-up phase" },
+}
+local T_SETUP, T_GROW, DT = 2.0, P.t_grow, 0.1
 local m = sprout.cube { semidiameter = 1, divisions = 4 }
 m:plus_org("POL", m:face("x", "-"))
 m:minus_org("POL", m:face("x", "+"))
@@ -31,6 +37,6 @@ return {
     if t < T_SETUP - 1e-6 or growing then return end -- set-up phase: growth off, POL diffuses
     growing = true
     m:freeze("POL") -- the linear pattern is now carried with the tissue
-    m:field("KPAR"):fill(1); m:field("KPER"):fill(0) -- KPAR2 never set: kperp = kper
+    m:field("KPAR"):fill(P.kpar); m:field("KPER"):fill(P.kper) -- KPAR2 never set: kperp = kper
   end,
 }

@@ -15,10 +15,18 @@
 -- base quarter / the tip quarter 0.35.
 -- Cost: 1,536 -> 18,950 tets (4,119 vertices), 45 steps, 1.7 s; min quality 0.196 throughout.
 -- Run: build/sprout run models/fig16h_leaf_taper.lua -o /tmp/fig16h_leaf_taper
+-- Parameters (`--params` lists them; e.g. a mutant with `--param kper_max=0.5`,
+-- a series with `--sweep kper_max=0.5,1,2`): the growth rates and the growth time.
 local sprout = require "sprout"
 
-local T_SETUP, T_GROW, DT = 2.0, 2.5, 0.1
-local KPAR, KPAR2, KPER_MAX = 0, 1, 1 -- kpar = 0, kpar2 = 1, kper graded 0 (x = -1, +ORG2) -> KPER_MAX (x = 1)
+local P = sprout.params {
+  kpar = { 0, "growth rate along the POL gradient" },
+  kpar2 = { 1, "growth rate along the POL2 gradient" },
+  kper_max = { 1, "kper at the tip (x = 1); it falls linearly to 0 at the base (x = -1)" },
+  t_grow = { 2.5, "growth time after the set-up phase" },
+}
+local T_SETUP, T_GROW, DT = 2.0, P.t_grow, 0.1
+local KPAR, KPAR2, KPER_MAX = P.kpar, P.kpar2, P.kper_max -- kper graded 0 (x = -1, +ORG2) -> KPER_MAX (x = 1)
 -- refinement: split edges longer than REFINE_LENGTH (current units), collapse
 -- the shortest edge of elements whose largest face > ELIDE_RATIO x smallest
 local REFINE_LENGTH, ELIDE_RATIO = 0.8, 3
