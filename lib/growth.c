@@ -72,6 +72,28 @@ void sp_growth_tensors(const sprout_mesh *m, const unsigned char *flags, const d
     }
 }
 
+int sp_growth_unpolarised(const sprout_mesh *m, const unsigned char *flags, int *first,
+                          double k[3])
+{
+    const double *KP = m->fields[SP_F_KPAR].v, *KP2 = m->fields[SP_F_KPAR2].v,
+                 *KR = m->fields[SP_F_KPER].v;
+    int kpar2_set = m->fields[SP_F_KPAR2].was_set, n = 0;
+    for (int e = 0; e < m->ne; e++) {
+        if (flags[e])
+            continue;
+        double kpar = elem_mean(m, e, KP), kper = elem_mean(m, e, KR);
+        double kpar2 = kpar2_set ? elem_mean(m, e, KP2) : kper;
+        double scale = 1e-12 * (fabs(kpar) + fabs(kpar2) + fabs(kper));
+        if (fabs(kpar - kper) > scale || fabs(kpar2 - kper) > scale) {
+            if (n++ == 0) {
+                *first = e;
+                k[0] = kpar, k[1] = kpar2, k[2] = kper;
+            }
+        }
+    }
+    return n;
+}
+
 void sp_growth_targets(const sprout_mesh *m, const double *G, double dt, int mode,
                        double retention, double *eps)
 {

@@ -6,6 +6,11 @@
 /* G (9*ne) from the element means of KPAR, KPAR2, KPER and the frames. */
 void sp_growth_tensors(const sprout_mesh *m, const unsigned char *flags, const double *p,
                        const double *q, double *G);
+/* Elements without polarity (flags 0) whose rates are not all equal: they
+ * grow isotropically at the mean of the three. Returns how many; *first
+ * the first of them, kpar/kpar2/kper its rates. */
+int sp_growth_unpolarised(const sprout_mesh *m, const unsigned char *flags, int *first,
+                          double k[3]);
 /* Target strain increments eps (9*ne*nqp): Phi(G dt) + s R (R = m->resid,
  * already rotated to the current configuration), s = retention^dt. */
 void sp_growth_targets(const sprout_mesh *m, const double *G, double dt, int mode,

@@ -87,6 +87,7 @@ struct sprout_mesh {
 
     double t;
     int step;
+    int warned_unpolarised; /* the isotropic substitution has been logged for this mesh */
 };
 
 typedef struct sp_options {

@@ -159,6 +159,19 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     /* 3-5. polarity, specified growth, target strain */
     sp_polarity_frames(m, SP_OPT(ctx, SP_OPT_MIN_GRADIENT), s.flags, s.p, s.q);
     sp_growth_tensors(m, s.flags, s.p, s.q, s.G);
+    if (!m->warned_unpolarised) { /* say once where anisotropic rates found no polarity */
+        int first = 0;
+        double k[3];
+        int n = sp_growth_unpolarised(m, s.flags, &first, k);
+        if (n) {
+            m->warned_unpolarised = 1;
+            sp_log(ctx,
+                   "warning: step %d: %d of %d elements have unequal growth rates but no polariser "
+                   "gradient (POL, POL2): they grow isotropically at (kpar + kpar2 + kper)/3 "
+                   "(element %d: kpar %g, kpar2 %g, kper %g -> %g); said once per mesh",
+                   step, n, ne, first, k[0], k[1], k[2], (k[0] + k[1] + k[2]) / 3);
+        }
+    }
     double maxg = SP_OPT(ctx, SP_OPT_MAX_STEP_GROWTH);
     for (int e = 0; e < ne; e++) {
         double w[3], V[9], A[9], fro = 0;

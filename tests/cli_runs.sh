@@ -2,9 +2,10 @@
 # `sprout run` with model parameters (--params, --param, --set, --sweep),
 # user errors without sprout's own traceback, and the progress line: drawn
 # on a terminal, absent from a pipe.
-# usage: cli_runs.sh SPROUT
+# usage: cli_runs.sh SPROUT SOURCE_DIR
 set -u
 SPROUT=$1
+SRC=$2
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 cd "$W"
@@ -63,6 +64,15 @@ else bad one_traceback; cat boom.err; fi
 if cmp -s sw/rate=1/grow-000003.vtu d/grow-000003.vtu && cmp -s sw/rate=2/grow-000003.vtu r2/grow-000003.vtu; then
   ok sweep
 else bad sweep; cat sweep.out; fi
+
+# the isotropic substitution is said once: grow.lua sets KPAR = KPAR2 = rate,
+# KPER = 0 with no polariser (3 steps); fig12b has its POL gradient
+"$SPROUT" run grow.lua -o w1 >w1.out 2>&1
+"$SPROUT" run "$SRC/models/fig12b_cube_kpar.lua" -o w2 >w2.out 2>&1
+if [ "$(grep -c 'warning: step 1: 48 of 48 elements have unequal growth rates but no polariser gradient' w1.out)" -eq 1 ] \
+   && [ "$(grep -c warning w1.out)" -eq 1 ] && ! grep -q warning w2.out && grep -q 'stage   35' w2.out; then
+  ok unpolarised_warning
+else bad unpolarised_warning; cat w1.out; fi
 
 # progress: nothing extra in a pipe; on a terminal (script(1)) the line is drawn
 "$SPROUT" run grow.lua -o q1 >pipe.out 2>&1
