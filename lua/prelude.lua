@@ -157,6 +157,11 @@ end
 -- param_list ({name, default, help, value} in declaration order).
 function sprout.load_model(path, opts)
   opts = opts or {}
+  for k in pairs(opts) do
+    if k ~= "trusted" and k ~= "params" and k ~= "set" then
+      error(string.format("load_model: unknown argument '%s' (expected trusted, params, set)", tostring(k)), 2)
+    end
+  end
   local trusted = opts.trusted
   local st = { given = {}, from = {}, used = {}, declared = {}, order = {} }
   for k, v in pairs(opts.params or {}) do st.given[k], st.from[k] = v, "--param " .. tostring(k) end

@@ -80,6 +80,8 @@ for _, bad in ipairs {
 end
 check(select(2, pcall(sprout.run_model, tmp .. "/param.lua", { outdri = "x" })):find("unknown argument 'outdri'", 1, true),
       "run_model accepted an unknown argument")
+check(select(2, pcall(sprout.load_model, tmp .. "/param.lua", { trused = true })):find("unknown argument 'trused'", 1, true),
+      "load_model accepted an unknown argument")
 -- outside a model load, sprout.params gives the defaults
 local d = sprout.params { a = { 3, "x" }, b = "s" }
 check(d.a == 3 and d.b == "s", "sprout.params outside a load")
