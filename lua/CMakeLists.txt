@@ -14,6 +14,22 @@ add_custom_command(OUTPUT ${PLOT_C}
           -DNAME=sprout_plot_lua -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/plot.lua ${PROJECT_SOURCE_DIR}/cmake/embed.cmake)
 
+# the REPL's Lua half (lua/repl.lua) and the API document its help() reads
+set(REPL_C ${CMAKE_CURRENT_BINARY_DIR}/repl_lua.c)
+add_custom_command(OUTPUT ${REPL_C}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/repl.lua -DOUT=${REPL_C}
+          -DNAME=sprout_repl_lua -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/repl.lua ${PROJECT_SOURCE_DIR}/cmake/embed.cmake)
+set(API_MD_C ${CMAKE_CURRENT_BINARY_DIR}/api_md.c)
+add_custom_command(OUTPUT ${API_MD_C}
+  COMMAND ${CMAKE_COMMAND} -DIN=${PROJECT_SOURCE_DIR}/docs/lua-api.md -DOUT=${API_MD_C}
+          -DNAME=sprout_api_md -P ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/docs/lua-api.md ${PROJECT_SOURCE_DIR}/cmake/embed.cmake)
+
+# line editing and history: libedit (BSD licence)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
+
 add_library(sprout_lua_obj OBJECT lua_sprout.c lua_render.c ${PRELUDE_C} ${PLOT_C})
 target_include_directories(sprout_lua_obj PRIVATE ${PROJECT_SOURCE_DIR}/include)
 # (the Lua headers only: a module takes Lua's symbols from the interpreter
@@ -39,8 +55,8 @@ target_link_options(sprout_lua PRIVATE
                     "LINKER:-z,nodelete")
 
 # the sprout executable, at build/sprout
-add_executable(sprout_cli cli.c cli_render.c $<TARGET_OBJECTS:sprout_lua_obj>)
+add_executable(sprout_cli cli.c cli_render.c repl.c ${REPL_C} ${API_MD_C} $<TARGET_OBJECTS:sprout_lua_obj>)
 target_include_directories(sprout_cli PRIVATE ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(sprout_cli PRIVATE sprout_static ${SPROUT_LUA})
+target_link_libraries(sprout_cli PRIVATE sprout_static ${SPROUT_LUA} PkgConfig::LIBEDIT)
 set_target_properties(sprout_cli PROPERTIES OUTPUT_NAME sprout
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -8,7 +8,8 @@
  *   sprout render STAGE.vtu ...        pictures of stages (lua/cli_render.c)
  *   sprout script FILE.lua [ARGS...]   run a (trusted) Lua script with `sprout` loaded
  *   sprout options                     list the options, defaults and help
- *   sprout [repl]                      interactive Lua with `sprout` loaded
+ *   sprout [repl] [-e STAT] [-l MOD] [-i] [MODEL.lua]
+ *                                      interactive Lua with `sprout` loaded (lua/repl.c)
  */
 #include <signal.h>
 #include <stdio.h>
@@ -79,7 +80,7 @@ static void usage(FILE *f)
             "       sprout render STAGE.vtu [...] [-o OUT.png] [--field F ...] (sprout render -h)\n"
             "       sprout script FILE.lua [ARGS...]\n"
             "       sprout options\n"
-            "       sprout [repl]\n");
+            "       sprout [repl] [-e STAT] [-l MOD] [-i] [MODEL.lua]   (sprout -i MODEL.lua)\n");
 }
 
 static int cmd_run(int argc, char **argv)
@@ -228,77 +229,26 @@ static int cmd_options(void)
     return 0;
 }
 
-/* The REPL: `return <line>` first so expressions print; an incomplete chunk
- * (message ending in <eof>) asks for more lines, as lua.c does. */
-static int cmd_repl(void)
+/* lua/repl.c: the interactive Lua (line editing, history, completion) */
+int sprout_cli_repl(lua_State *L, int argc, char **argv);
+
+static int cmd_repl(int argc, char **argv)
 {
     lua_State *L = new_state();
-    char line[4096];
-    printf("sprout %s (Lua %s.%s) -- `sprout` is loaded; Ctrl-D quits\n", SPROUT_VERSION,
-           LUA_VERSION_MAJOR, LUA_VERSION_MINOR);
-    for (;;) {
-        luaL_Buffer b;
-        fputs("> ", stdout);
-        fflush(stdout);
-        if (!fgets(line, sizeof line, stdin))
-            break;
-        lua_pushfstring(L, "return %s", line);
-        if (luaL_loadbuffer(L, lua_tostring(L, -1), lua_rawlen(L, -1), "=stdin") == LUA_OK) {
-            lua_remove(L, -2);
-        } else {
-            lua_pop(L, 2);
-            luaL_buffinit(L, &b);
-            luaL_addstring(&b, line);
-            luaL_pushresult(&b);
-            for (;;) {
-                size_t len;
-                const char *chunk = lua_tolstring(L, -1, &len);
-                int st = luaL_loadbuffer(L, chunk, len, "=stdin");
-                if (st == LUA_OK) {
-                    lua_remove(L, -2);
-                    break;
-                }
-                size_t ml;
-                const char *msg = lua_tolstring(L, -1, &ml);
-                if (st == LUA_ERRSYNTAX && ml >= 5 && strcmp(msg + ml - 5, "<eof>") == 0) {
-                    lua_pop(L, 1);
-                    fputs(">> ", stdout);
-                    fflush(stdout);
-                    if (!fgets(line, sizeof line, stdin))
-                        goto out;
-                    lua_pushstring(L, line);
-                    lua_concat(L, 2);
-                    continue;
-                }
-                fprintf(stderr, "%s\n", msg);
-                lua_pop(L, 2);
-                goto next;
-            }
-        }
-        {
-            int base = lua_gettop(L);
-            if (docall(L, 0, LUA_MULTRET) == 0) {
-                int n = lua_gettop(L) - base + 1;
-                for (int i = 0; i < n; i++) {
-                    fputs(luaL_tolstring(L, base + i, NULL), stdout);
-                    lua_pop(L, 1);
-                    fputc(i + 1 < n ? '\t' : '\n', stdout);
-                }
-                lua_settop(L, base - 1);
-            }
-        }
-    next:;
-    }
-out:
-    fputc('\n', stdout);
+    int rc = sprout_cli_repl(L, argc, argv);
     lua_close(L);
-    return 0;
+    return rc;
 }
 
 int main(int argc, char **argv)
 {
-    if (argc < 2 || !strcmp(argv[1], "repl"))
-        return cmd_repl();
+    if (argc < 2)
+        return cmd_repl(0, argv + 1);
+    if (!strcmp(argv[1], "repl"))
+        return cmd_repl(argc - 2, argv + 2);
+    /* lua5.4's flags: sprout -i MODEL.lua, sprout -e STAT */
+    if (!strcmp(argv[1], "-i") || !strcmp(argv[1], "-e") || !strcmp(argv[1], "-l"))
+        return cmd_repl(argc - 1, argv + 1);
     if (!strcmp(argv[1], "run"))
         return cmd_run(argc - 2, argv + 2);
     if (!strcmp(argv[1], "render")) { int sprout_cli_render(int, char **); return sprout_cli_render(argc - 2, argv + 2); }

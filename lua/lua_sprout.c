@@ -1013,6 +1013,102 @@ static int view_name(lua_State *L)
     return 1;
 }
 
+/* ------------------------------------------- summaries (for the REPL)
+ * A view's values, read once: v:min(), v:max(), v:sum(), v:mean(),
+ * v:copy() (a plain table), and how a view and a mesh print. */
+
+static double view_value(const lview *v, sprout_mesh *m, int i)
+{
+    if (v->kind == VIEW_FIELD)
+        return sprout_field_read(m, v->field)[i];
+    if (v->kind == VIEW_X)
+        return sprout_mesh_positions(m)[3 * i + v->axis];
+    return sprout_mesh_initial_positions(m)[3 * i + v->axis];
+}
+
+/* min, max, sum over the view's n values (production: its array) */
+static int view_reduce(lua_State *L, lview *v, double *lo, double *hi, double *sum)
+{
+    sprout_mesh *m = view_mesh(L, v);
+    int n = sprout_mesh_num_vertices(m);
+    const double *prod = v->kind == VIEW_PROD ? view_data(L, v) : NULL;
+    *lo = HUGE_VAL, *hi = -HUGE_VAL, *sum = 0;
+    for (int i = 0; i < n; i++) {
+        double x = prod ? prod[i] : view_value(v, m, i);
+        *lo = x < *lo ? x : *lo;
+        *hi = x > *hi ? x : *hi;
+        *sum += x;
+    }
+    return n;
+}
+
+static int view_stat(lua_State *L, int which)
+{
+    double lo, hi, sum;
+    int n = view_reduce(L, check_view(L, 1), &lo, &hi, &sum);
+    double r[] = {lo, hi, sum, n ? sum / n : 0};
+    lua_pushnumber(L, r[which]);
+    return 1;
+}
+static int view_min(lua_State *L) { return view_stat(L, 0); }
+static int view_max(lua_State *L) { return view_stat(L, 1); }
+static int view_sum(lua_State *L) { return view_stat(L, 2); }
+static int view_mean(lua_State *L) { return view_stat(L, 3); }
+
+static int view_copy(lua_State *L)
+{
+    lview *v = check_view(L, 1);
+    sprout_mesh *m = view_mesh(L, v);
+    int n = sprout_mesh_num_vertices(m);
+    lua_createtable(L, n, 0);
+    const double *prod = v->kind == VIEW_PROD ? view_data(L, v) : NULL;
+    for (int i = 0; i < n; i++) {
+        lua_pushnumber(L, prod ? prod[i] : view_value(v, m, i));
+        lua_rawseti(L, -2, i + 1);
+    }
+    return 1;
+}
+
+static int view_tostring(lua_State *L)
+{
+    lview *v = check_view(L, 1);
+    double lo, hi, sum;
+    int n = view_reduce(L, v, &lo, &hi, &sum);
+    const char *label = view_label(L, v);
+    char buf[160];
+    snprintf(buf, sizeof buf, "%d values, min %.6g, max %.6g, mean %.6g", n, lo, hi, n ? sum / n : 0);
+    lua_pushfstring(L, "sprout.view %s: %s", label, buf);
+    return 1;
+}
+
+static int mesh_tostring(lua_State *L)
+{
+    lmesh *lm = check_ud(L, 1, &MESH_TAG, sizeof(lmesh));
+    if (!lm->m) {
+        lua_pushstring(L, "sprout.mesh (destroyed)");
+        return 1;
+    }
+    sprout_mesh *m = lm->m;
+    double vol = 0;
+    for (int e = 0; e < sprout_mesh_num_elements(m); e++)
+        vol += sprout_mesh_element_volume(m, e);
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    char buf[200];
+    snprintf(buf, sizeof buf, "sprout.mesh: %d vertices, %d elements, t = %.6g, step %d, volume %.6g, fields:",
+             sprout_mesh_num_vertices(m), sprout_mesh_num_elements(m), sprout_mesh_time(m),
+             sprout_mesh_step_number(m), vol);
+    luaL_addstring(&b, buf);
+    for (int f = 0; f < sprout_field_count(m); f++) {
+        luaL_addchar(&b, ' ');
+        luaL_addstring(&b, sprout_field_name(m, f));
+    }
+    if (sprout_field_count(m) == 0)
+        luaL_addstring(&b, " none");
+    luaL_pushresult(&b);
+    return 1;
+}
+
 /* The morphogen named by argument arg; an unknown name is an error naming it */
 static int check_field_name(lua_State *L, const sprout_mesh *m, int arg)
 {
@@ -1781,7 +1877,9 @@ static const luaL_Reg mesh_methods[] = {
     {"stats", m_stats},
     {NULL, NULL}};
 
-static const luaL_Reg view_methods[] = {{"fill", view_fill}, {"name", view_name}, {NULL, NULL}};
+static const luaL_Reg view_methods[] = {{"fill", view_fill}, {"name", view_name}, {"min", view_min},
+                                        {"max", view_max},   {"sum", view_sum},   {"mean", view_mean},
+                                        {"copy", view_copy}, {NULL, NULL}};
 
 /* constructors and options: upvalue 1 says whether a sandboxed model's */
 static const luaL_Reg sandboxable_fns[] = {
@@ -1870,6 +1968,8 @@ int luaopen_sprout(lua_State *L)
         lua_setfield(L, -2, "__gc");
         lua_pushcfunction(L, mesh_gc);
         lua_setfield(L, -2, "__close");
+        lua_pushcfunction(L, mesh_tostring);
+        lua_setfield(L, -2, "__tostring");
     }
     lua_pop(L, 1);
     if (luaL_newmetatable(L, VIEW_MT)) {
@@ -1881,6 +1981,10 @@ int luaopen_sprout(lua_State *L)
         lua_setfield(L, -2, "__newindex");
         lua_pushcfunction(L, view_len);
         lua_setfield(L, -2, "__len");
+        lua_pushcfunction(L, view_tostring);
+        lua_setfield(L, -2, "__tostring");
+        lua_pushstring(L, "sprout.view");
+        lua_setfield(L, -2, "__name");
         luaL_newlib(L, view_methods);
         lua_setfield(L, -2, "methods");
     }
