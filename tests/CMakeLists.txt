@@ -33,6 +33,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cli.cmake)
 endif()
 
+# The REPL through a pseudo-terminal (tmux): editing, completion, history,
+# Ctrl-C, printing, help, a model at hand; then piped input and lua5.4's flags.
+add_test(NAME repl COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repl.sh $<TARGET_FILE:sprout_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(repl PROPERTIES TIMEOUT 180)
+
 # Results do not depend on OMP_NUM_THREADS, OPENBLAS_NUM_THREADS or option
 # threads, run from an environment that sets none of them.
 add_test(NAME thread_determinism COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/thread_determinism.sh
