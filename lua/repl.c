@@ -174,7 +174,9 @@ static void reader_open(reader *r, lua_State *L)
     el_set(r->el, EL_EDITOR, "emacs");
     el_set(r->el, EL_PROMPT, repl_prompt);
     el_set(r->el, EL_HIST, history, r->hist);
-    el_set(r->el, EL_ADDFN, "sprout-complete", "complete a name", complete);
+    /* the wide call: el_set's narrow EL_ADDFN copies the two strings and
+     * never frees them */
+    el_wset(r->el, EL_ADDFN, L"sprout-complete", L"complete a name", complete);
     el_set(r->el, EL_BIND, "^I", "sprout-complete", NULL);
     el_source(r->el, NULL); /* ~/.editrc, if any */
 }
