@@ -134,6 +134,10 @@ check "Ctrl-D quits (model)" '^exit=0$'
 start env -u SPROUT_HISTORY HOME=/nonexistent/home "$SPROUT" -i
 line '1 + 1'
 check "REPL with an unwritable HOME" '^2$'
+# a line typed longer than 4,095 bytes stays one line
+line "s = \"$(head -c 5000 /dev/zero | tr '\0' 'y')\""
+line '#s'
+check "a 5,000-byte typed line" '^5000$'
 keys C-d
 check "quits with status 0 (unwritable HOME)" '^exit=0$'
 
