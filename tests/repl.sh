@@ -151,11 +151,10 @@ printf '%s\n' "$out" | grep -qx '2' && printf '%s\n' "$out" | grep -qx 'line	2' 
   { bad "undocumented:"; echo 'for _, x in ipairs(debug.getregistry()["sprout.repl"].undocumented()) do print(x) end' | "$SPROUT" repl; }
 out=$(LUA_INIT='init_seen = 7' "$SPROUT" repl -e 'print(init_seen * 6)' </dev/null 2>&1)
 [ "$out" = "42" ] && ok "LUA_INIT and -e" || bad "LUA_INIT: $out"
-echo 'return "@'"$tmp"'/init.lua"' > /dev/null
 echo 'from_file = 5' > "$tmp/init.lua"
 out=$(LUA_INIT="@$tmp/init.lua" "$SPROUT" -e 'print(from_file)' </dev/null 2>&1)
 [ "$out" = "5" ] && ok "LUA_INIT=@file" || bad "LUA_INIT=@file: $out"
-out=$(echo 'print(y, type(lpeg_or_string.format))' | "$SPROUT" repl -e 'y = 5' -l string -e 'lpeg_or_string = string' -i 2>&1)
+out=$(echo 'print(y, type(str.format))' | "$SPROUT" repl -e 'y = 5' -l string -e 'str = string' -i 2>&1)
 [ "$out" = "5	function" ] && ok "-e, -l, -i" || bad "-e -l -i: $out"
 
 echo "$pass passed, $fails failed"
