@@ -154,7 +154,10 @@ int sprout_mesh_sphere(sprout_ctx *ctx, double radius, int resolution,
                        sprout_mesh **out);
 /* A mesh from arrays: nv vertices (xyz, 3*nv) and ne elements of `type`
  * (conn, type*ne, 0-based). Every element must have positive volume.
- * A type other than SPROUT_T4/SPROUT_P6, negative nv or ne, or xyz/conn
+ * A prism (SPROUT_P6) lists its bottom triangle (0, 1, 2), then the top
+ * vertex above each (3, 4, 5), with (x1 - x0) x (x2 - x0) pointing
+ * towards the top; its Jacobian must be positive at the six nodes and
+ * the six quadrature points. A type other than SPROUT_T4/SPROUT_P6, negative nv or ne, or xyz/conn
  * NULL with a non-zero count: SPROUT_EMISUSE; an entry of conn outside
  * [0, nv): SPROUT_EMESH, naming the element. */
 int sprout_mesh_from_arrays(sprout_ctx *ctx, int type, int nv, const double *xyz,
@@ -193,11 +196,13 @@ int sprout_mesh_vertex_on_surface(const sprout_mesh *m, int i);
 double sprout_mesh_time(const sprout_mesh *m);
 /* Steps taken (>= 0); NULL m: -1. */
 int sprout_mesh_step_number(const sprout_mesh *m);
-/* Volume of element e in the current configuration; NULL m or e outside
- * [0, ne): NaN. */
-double sprout_mesh_element_volume(const sprout_mesh *m, int e);
-/* Quality of element e in (0,1], 1 for the regular tetrahedron (mean ratio);
+/* Volume of element e in the current configuration (for a prism the
+ * 6-point integral, or its least Jacobian determinant when that is <= 0);
  * NULL m or e outside [0, ne): NaN. */
+double sprout_mesh_element_volume(const sprout_mesh *m, int e);
+/* Quality of element e in (0,1], 1 for the regular tetrahedron (mean ratio)
+ * and for the right prism on an equilateral triangle (the least scaled
+ * Jacobian over its corners); NULL m or e outside [0, ne): NaN. */
 double sprout_mesh_element_quality(const sprout_mesh *m, int e);
 /* Minimum and maximum dihedral angle over all tetrahedra, in degrees, into
  * the non-NULL pointers; NULL m: both NaN. */
@@ -287,7 +292,8 @@ enum sprout_output {
     SPROUT_OUT_VORTICITY,          /* 3 per element */
     SPROUT_OUT_POLARITY,           /* 3 per element, p (0 if absent) */
     SPROUT_OUT_POLARITY2,          /* 3 per element, q (0 if absent) */
-    SPROUT_OUT_RESIDUAL_STRAIN,    /* 9 per element, R_e (retained state) */
+    SPROUT_OUT_RESIDUAL_STRAIN,    /* 9 per quadrature point, R (retained state):
+                                      9 per T4 element, 54 per P6 */
     SPROUT_OUT_DISPLACEMENT_RATE   /* 3 per VERTEX, u/dt of the last step */
 };
 /* Pointer to the output array (see sizes above); NULL before any step, and

@@ -62,23 +62,43 @@ static int assemble_element(void *ud, int e)
     if (sp_geom_eval(as->geom, m, e, &ev))
         return 1;
     const int *ce = &m->conn[m->type * e];
-    double Ae[16], V = ev.w[0], cv[4];
-    for (int j = 0; j < 4; j++)
+    int nn = ev.nn;
+    double Ae[SP_MAXN * SP_MAXN], Me[SP_MAXN * SP_MAXN], cv[SP_MAXN];
+    for (int j = 0; j < nn; j++)
         cv[j] = f->v[ce[j]] + as->dt * (f->prod ? f->prod[ce[j]] : 0);
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++) {
-            double Mij = V / 20.0 * (i == j ? 2 : 1);
-            double Lij = V * (ev.dN[0][i][0] * ev.dN[0][j][0] + ev.dN[0][i][1] * ev.dN[0][j][1] +
-                              ev.dN[0][i][2] * ev.dN[0][j][2]);
-            Ae[4 * i + j] = as->mfac * Mij + as->lfac * Lij;
-            if (!(skip && skip[ce[i]]))
-                b[ce[i]] += Mij * cv[j];
-        }
+    if (ev.nq == 1) {
+        /* a tetrahedron: the consistent mass in closed form */
+        double V = ev.w[0];
+        for (int i = 0; i < nn; i++)
+            for (int j = 0; j < nn; j++) {
+                double Lij = V * (ev.dN[0][i][0] * ev.dN[0][j][0] +
+                                  ev.dN[0][i][1] * ev.dN[0][j][1] +
+                                  ev.dN[0][i][2] * ev.dN[0][j][2]);
+                Me[nn * i + j] = V / 20.0 * (i == j ? 2 : 1);
+                Ae[nn * i + j] = as->mfac * Me[nn * i + j] + as->lfac * Lij;
+            }
+    } else {
+        for (int i = 0; i < nn; i++)
+            for (int j = 0; j < nn; j++) {
+                double Mij = 0, Lij = 0;
+                for (int q = 0; q < ev.nq; q++) {
+                    const double *gi = ev.dN[q][i], *gj = ev.dN[q][j];
+                    Mij += ev.w[q] * ev.N[q][i] * ev.N[q][j];
+                    Lij += ev.w[q] * (gi[0] * gj[0] + gi[1] * gj[1] + gi[2] * gj[2]);
+                }
+                Me[nn * i + j] = Mij;
+                Ae[nn * i + j] = as->mfac * Mij + as->lfac * Lij;
+            }
+    }
+    for (int i = 0; i < nn; i++)
+        if (!(skip && skip[ce[i]]))
+            for (int j = 0; j < nn; j++)
+                b[ce[i]] += Me[nn * i + j] * cv[j];
     /* clamped columns move to the right-hand side */
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++)
+    for (int i = 0; i < nn; i++)
+        for (int j = 0; j < nn; j++)
             if (skip && !skip[ce[i]] && skip[ce[j]])
-                b[ce[i]] -= Ae[4 * i + j] * f->v[ce[j]];
+                b[ce[i]] -= Ae[nn * i + j] * f->v[ce[j]];
     sp_pattern_add(as->pat, e, ce, Ae, as->vals, skip);
     return 0;
 }

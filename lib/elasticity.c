@@ -212,12 +212,23 @@ static void rigid_sums(void *ud, int lo, int hi, double s[10])
         double H[9], ve = sp_element_volume(m, e);
         const int *ce = &m->conn[m->type * e];
         sp_elastic_gradient(m, r->geom, e, r->u, H);
-        /* P1: the volume mean of u and x over a tet is the vertex mean */
-        for (int a = 0; a < m->type; a++)
-            for (int k = 0; k < 3; k++) {
-                s[1 + k] += ve * r->u[3 * ce[a] + k] / m->type;
-                s[4 + k] += ve * m->x[3 * ce[a] + k] / m->type;
-            }
+        sp_elem_eval ev;
+        if (sp_element_nqp(m->type) == 1) {
+            /* P1: the volume mean of u and x over a tet is the vertex mean */
+            for (int a = 0; a < m->type; a++)
+                for (int k = 0; k < 3; k++) {
+                    s[1 + k] += ve * r->u[3 * ce[a] + k] / m->type;
+                    s[4 + k] += ve * m->x[3 * ce[a] + k] / m->type;
+                }
+        } else if (!sp_element_eval(m, m->x, e, &ev)) {
+            /* a warped prism's volume is not spread evenly over its nodes */
+            for (int q = 0; q < ev.nq; q++)
+                for (int a = 0; a < ev.nn; a++)
+                    for (int k = 0; k < 3; k++) {
+                        s[1 + k] += ev.w[q] * ev.N[q][a] * r->u[3 * ce[a] + k];
+                        s[4 + k] += ev.w[q] * ev.N[q][a] * m->x[3 * ce[a] + k];
+                    }
+        }
         s[7] += ve * 0.5 * (H[7] - H[5]);
         s[8] += ve * 0.5 * (H[2] - H[6]);
         s[9] += ve * 0.5 * (H[3] - H[1]);
@@ -236,6 +247,20 @@ void sp_rigid_mean(const sprout_mesh *m, const sp_geom *geom, const double *u, d
         c[k] = S[4 + k] / S[0];
         w[k] = S[7 + k] / S[0];
     }
+}
+
+void sp_elastic_gradient_at(const sprout_mesh *m, const sp_geom *geom, int e, int q,
+                            const double *u, double H[9])
+{
+    sp_elem_eval ev;
+    memset(H, 0, 9 * sizeof *H);
+    if (sp_geom_eval(geom, m, e, &ev) || q >= ev.nq)
+        return;
+    const int *c = &m->conn[m->type * e];
+    for (int a = 0; a < ev.nn; a++)
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                H[3 * i + j] += u[3 * c[a] + i] * ev.dN[q][a][j];
 }
 
 void sp_elastic_gradient(const sprout_mesh *m, const sp_geom *geom, int e, const double *u,

@@ -21,6 +21,9 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
  * over its quadrature points), on the current geometry. */
 void sp_elastic_gradient(const sprout_mesh *m, const sp_geom *geom, int e, const double *u,
                          double H[9]);
+/* The same at quadrature point q alone (zero if q is out of range). */
+void sp_elastic_gradient_at(const sprout_mesh *m, const sp_geom *geom, int e, int q,
+                            const double *u, double H[9]);
 /* The element stiffness Ke (nd x nd, nd = 3 nn, row-major, local dof
  * 3a+i) and load fe = int B^T C eps* of an evaluated element, eps one
  * symmetric 3x3 target strain per quadrature point. */

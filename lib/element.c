@@ -1,8 +1,14 @@
 /*
  * element.c: element formulations. T4: linear tetrahedron, one quadrature
- * point, constant gradients (FORMULATION 2.6: K_e = V B^T C B). P6 prisms
- * are declared but not implemented yet (the prism issue).
+ * point, constant gradients (K_e = V B^T C B). P6: the 6-node wedge with
+ * N_a = lambda_a (1 - z)/2 (bottom a = 0..2) and lambda_a (1 + z)/2 (top
+ * a = 3..5) over the reference triangle (lambda = 1 - s - t, s, t) times
+ * z in [-1, 1], integrated by the 3-point interior triangle rule times
+ * 2-point Gauss (z = -+1/sqrt 3): exact for the mass and stiffness of an
+ * unwarped prism. A P6 element is positively oriented when (x1 - x0) x
+ * (x2 - x0) points from the bottom triangle towards the top one.
  */
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,10 +54,111 @@ static double tet_gradients(const double *X[4], double dN[4][3])
     return det / 6.0;
 }
 
+/* The prism's shape functions at reference point (s, t, z): values N,
+ * gradients dN in x, and det of the Jacobian (returned; 0 if singular,
+ * then dN is not set). */
+static double prism_point(const double *X[6], double s, double t, double z, double N[6],
+                          double dN[6][3])
+{
+    double l[3] = {1 - s - t, s, t};
+    double dl[3][2] = {{-1, -1}, {1, 0}, {0, 1}};
+    double D[6][3]; /* d N_a / d(s, t, z) */
+    for (int a = 0; a < 3; a++) {
+        double lo = 0.5 * (1 - z), hi = 0.5 * (1 + z);
+        N[a] = l[a] * lo;
+        N[a + 3] = l[a] * hi;
+        D[a][0] = dl[a][0] * lo, D[a][1] = dl[a][1] * lo, D[a][2] = -0.5 * l[a];
+        D[a + 3][0] = dl[a][0] * hi, D[a + 3][1] = dl[a][1] * hi, D[a + 3][2] = 0.5 * l[a];
+    }
+    double J[3][3] = {{0}}; /* J[i][j] = d x_i / d r_j */
+    for (int a = 0; a < 6; a++)
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                J[i][j] += X[a][i] * D[a][j];
+    double c00 = J[1][1] * J[2][2] - J[1][2] * J[2][1];
+    double c01 = J[1][2] * J[2][0] - J[1][0] * J[2][2];
+    double c02 = J[1][0] * J[2][1] - J[1][1] * J[2][0];
+    double det = J[0][0] * c00 + J[0][1] * c01 + J[0][2] * c02;
+    if (det == 0 || !isfinite(det))
+        return det == 0 ? 0 : det;
+    double inv[3][3]; /* inv[j][i] = d r_j / d x_i */
+    inv[0][0] = c00 / det;
+    inv[0][1] = (J[0][2] * J[2][1] - J[0][1] * J[2][2]) / det;
+    inv[0][2] = (J[0][1] * J[1][2] - J[0][2] * J[1][1]) / det;
+    inv[1][0] = c01 / det;
+    inv[1][1] = (J[0][0] * J[2][2] - J[0][2] * J[2][0]) / det;
+    inv[1][2] = (J[0][2] * J[1][0] - J[0][0] * J[1][2]) / det;
+    inv[2][0] = c02 / det;
+    inv[2][1] = (J[0][1] * J[2][0] - J[0][0] * J[2][1]) / det;
+    inv[2][2] = (J[0][0] * J[1][1] - J[0][1] * J[1][0]) / det;
+    for (int a = 0; a < 6; a++)
+        for (int i = 0; i < 3; i++)
+            dN[a][i] = D[a][0] * inv[0][i] + D[a][1] * inv[1][i] + D[a][2] * inv[2][i];
+    return det;
+}
+
+/* the 6 quadrature points (s, t, z); each carries weight 1/6 of the
+ * reference prism's volume 1 */
+static const double P6_QS[3][2] = {{1.0 / 6, 1.0 / 6}, {2.0 / 3, 1.0 / 6}, {1.0 / 6, 2.0 / 3}};
+#define P6_QZ 0.57735026918962576451
+/* the nodes, where the Jacobian is checked too */
+static const double P6_NODE[6][3] = {{0, 0, -1}, {1, 0, -1}, {0, 1, -1},
+                                     {0, 0, 1},  {1, 0, 1},  {0, 1, 1}};
+
+static void prism_coords(const double *x, const int *c, const double *X[6])
+{
+    for (int a = 0; a < 6; a++)
+        X[a] = &x[3 * c[a]];
+}
+
+static int prism_eval(const double *X[6], sp_elem_eval *ev)
+{
+    ev->nn = 6;
+    ev->nq = 6;
+    int ok = 1;
+    for (int q = 0; q < 6; q++) {
+        double det = prism_point(X, P6_QS[q % 3][0], P6_QS[q % 3][1], q < 3 ? -P6_QZ : P6_QZ,
+                                 ev->N[q], ev->dN[q]);
+        ev->w[q] = det / 6.0;
+        ok &= det > 0;
+    }
+    return ok ? 0 : -1;
+}
+
+/* volume, or the least determinant at a node or point when one is <= 0 */
+static double prism_volume(const double *X[6])
+{
+    double N[6], dN[6][3], V = 0, worst = INFINITY;
+    for (int q = 0; q < 6; q++) {
+        double det = prism_point(X, P6_QS[q % 3][0], P6_QS[q % 3][1], q < 3 ? -P6_QZ : P6_QZ,
+                                 N, dN);
+        V += det / 6.0;
+        worst = det < worst || isnan(det) ? det : worst;
+    }
+    for (int k = 0; k < 6; k++) {
+        double det = prism_point(X, P6_NODE[k][0], P6_NODE[k][1], P6_NODE[k][2], N, dN);
+        worst = det < worst || isnan(det) ? det : worst;
+    }
+    return worst > 0 ? V : worst;
+}
+
+double sp_element_volume_of(int type, const double *x, const int *c)
+{
+    if (type == SPROUT_P6) {
+        const double *X[6];
+        prism_coords(x, c, X);
+        return prism_volume(X);
+    }
+    return sp_tet_volume(&x[3 * c[0]], &x[3 * c[1]], &x[3 * c[2]], &x[3 * c[3]]);
+}
+
 int sp_element_eval(const sprout_mesh *m, const double *x, int e, sp_elem_eval *ev)
 {
-    if (m->type != SPROUT_T4)
-        return -1;
+    if (m->type == SPROUT_P6) {
+        const double *X[6];
+        prism_coords(x, &m->conn[6 * e], X);
+        return prism_eval(X, ev);
+    }
     const int *c = &m->conn[4 * e];
     const double *X[4] = {&x[3 * c[0]], &x[3 * c[1]], &x[3 * c[2]], &x[3 * c[3]]};
     ev->nn = 4;
@@ -119,23 +226,60 @@ int sp_geom_eval(const sp_geom *g, const sprout_mesh *m, int e, sp_elem_eval *ev
 
 double sp_element_volume(const sprout_mesh *m, int e)
 {
-    if (m->type != SPROUT_T4)
-        return NAN;
-    const int *c = &m->conn[4 * e];
-    return sp_tet_volume(&m->x[3 * c[0]], &m->x[3 * c[1]], &m->x[3 * c[2]], &m->x[3 * c[3]]);
+    return sp_element_volume_of(m->type, m->x, &m->conn[(size_t)m->type * e]);
 }
 
+/* P6: the least scaled Jacobian over the six corners (the determinant of
+ * the three edges leaving the corner over the product of their lengths),
+ * times 2/sqrt 3 so that a right prism on an equilateral triangle scores
+ * 1; it is at most 1, and <= 0 for a corner turned inside out. */
 double sp_element_quality(const sprout_mesh *m, int e)
 {
-    (void)m;
-    (void)e;
-    return NAN;
+    if (m->type != SPROUT_P6)
+        return NAN;
+    const int *c = &m->conn[6 * e];
+    /* corner k: its two triangle neighbours (in the turn that makes the
+     * determinant positive) and its partner across the thickness */
+    static const int NB[6][3] = {{1, 2, 3}, {2, 0, 4}, {0, 1, 5},
+                                 {5, 4, 0}, {3, 5, 1}, {4, 3, 2}};
+    double q = INFINITY;
+    for (int k = 0; k < 6; k++) {
+        const double *o = &m->x[3 * c[k]];
+        double v[3][3], l = 1;
+        for (int j = 0; j < 3; j++) {
+            double s = 0;
+            for (int i = 0; i < 3; i++) {
+                v[j][i] = m->x[3 * c[NB[k][j]] + i] - o[i];
+                s += v[j][i] * v[j][i];
+            }
+            l *= sqrt(s);
+        }
+        double det = v[0][0] * (v[1][1] * v[2][2] - v[1][2] * v[2][1]) -
+                     v[0][1] * (v[1][0] * v[2][2] - v[1][2] * v[2][0]) +
+                     v[0][2] * (v[1][0] * v[2][1] - v[1][1] * v[2][0]);
+        double sj = l > 0 ? det / l * (2.0 / sqrt(3.0)) : 0;
+        q = sj < q ? sj : q;
+    }
+    return q;
 }
 
 void sp_element_gradient(const sprout_mesh *m, int e, const double *f, double g[3])
 {
     sp_elem_eval ev;
     g[0] = g[1] = g[2] = 0;
+    if (m->type == SPROUT_P6) {
+        /* at the centroid (s = t = 1/3, z = 0) */
+        const double *X[6];
+        double N[6], dN[6][3];
+        const int *c = &m->conn[6 * e];
+        prism_coords(m->x, c, X);
+        if (!(prism_point(X, 1.0 / 3, 1.0 / 3, 0, N, dN) > 0))
+            return;
+        for (int a = 0; a < 6; a++)
+            for (int i = 0; i < 3; i++)
+                g[i] += f[c[a]] * dN[a][i];
+        return;
+    }
     if (sp_element_eval(m, m->x, e, &ev))
         return;
     const int *c = &m->conn[m->type * e];
@@ -149,8 +293,110 @@ double sp_element_size(const sprout_mesh *m, int e)
     return cbrt(fabs(sp_element_volume(m, e)));
 }
 
+const int SP_P6_FACE[5][4] = {{0, 2, 1, -1}, {3, 4, 5, -1}, {0, 1, 4, 3}, {1, 2, 5, 4},
+                               {2, 0, 3, 5}};
+
+void sp_p6_face_key(const int *c, int k, sp_p6_face *f)
+{
+    int n = SP_P6_FACE[k][3] < 0 ? 3 : 4, v[4], lo = 0;
+    for (int j = 0; j < n; j++) {
+        v[j] = c[SP_P6_FACE[k][j]];
+        lo = v[j] < v[lo] ? j : lo;
+    }
+    for (int j = 0; j < 4; j++)
+        f->v[j] = j < n ? v[j] : INT_MAX;
+    for (int i = 1; i < n; i++) /* insertion sort of 3 or 4 */
+        for (int j = i; j > 0 && f->v[j - 1] > f->v[j]; j--) {
+            int t = f->v[j];
+            f->v[j] = f->v[j - 1];
+            f->v[j - 1] = t;
+        }
+    /* the outward cycle from its smallest vertex: which way it turns */
+    f->turn = v[(lo + 1) % n] < v[(lo + n - 1) % n];
+    f->face = k;
+}
+
+int sp_p6_face_cmp(const void *pa, const void *pb)
+{
+    const sp_p6_face *a = pa, *b = pb;
+    for (int i = 0; i < 4; i++)
+        if (a->v[i] != b->v[i])
+            return a->v[i] < b->v[i] ? -1 : 1;
+    return (a->elem > b->elem) - (a->elem < b->elem);
+}
+
+int sp_p6_faces(const int *conn, int ne, sp_p6_face **out)
+{
+    sp_p6_face *f = malloc((size_t)5 * (ne > 0 ? ne : 1) * sizeof *f);
+    if (!(*out = f))
+        return -1;
+    for (int e = 0; e < ne; e++)
+        for (int k = 0; k < 5; k++) {
+            sp_p6_face *o = &f[5 * e + k];
+            sp_p6_face_key(&conn[6 * (size_t)e], k, o);
+            o->elem = e;
+            o->face = k;
+        }
+    qsort(f, (size_t)5 * ne, sizeof *f, sp_p6_face_cmp);
+    return 0;
+}
+
+static int same_face(const sp_p6_face *a, const sp_p6_face *b)
+{
+    return a->v[0] == b->v[0] && a->v[1] == b->v[1] && a->v[2] == b->v[2] && a->v[3] == b->v[3];
+}
+
+/* Surface of a prism mesh: the faces of one element only; a quad is
+ * listed as two triangles (the surface is a triangle list). */
 int sp_element_build_topology(sprout_ctx *ctx, sprout_mesh *m)
 {
-    (void)m;
-    return sp_error(ctx, SPROUT_EINVAL, "prism (P6) meshes are not supported yet");
+    if (m->type != SPROUT_P6)
+        return sp_error(ctx, SPROUT_EINVAL, "unknown element type %d", m->type);
+    sp_p6_face *f;
+    if (sp_p6_faces(m->conn, m->ne, &f))
+        return sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
+    int nf = 5 * m->ne, ntri = 0, rc = SPROUT_OK;
+    int *surf = malloc((size_t)(6 * nf + 1) * sizeof *surf);
+    unsigned char *on = calloc((size_t)m->nv + 1, 1);
+    if (!surf || !on) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
+        goto done;
+    }
+    for (int i = 0; i < nf;) {
+        int j = i + 1;
+        while (j < nf && same_face(&f[i], &f[j]))
+            j++;
+        if (j - i > 2) {
+            rc = sp_error(ctx, SPROUT_EMESH,
+                          "mesh is not a manifold: a face of element %d is shared by %d elements",
+                          f[i].elem, j - i);
+            goto done;
+        }
+        if (j - i == 1) {
+            const int *c = &m->conn[6 * (size_t)f[i].elem], *L = SP_P6_FACE[f[i].face];
+            int n = L[3] < 0 ? 3 : 4;
+            for (int t = 0; t < n - 2; t++) {
+                surf[3 * ntri] = c[L[0]];
+                surf[3 * ntri + 1] = c[L[t + 1]];
+                surf[3 * ntri + 2] = c[L[t + 2]];
+                ntri++;
+            }
+            for (int k = 0; k < n; k++)
+                on[c[L[k]]] = 1;
+        }
+        i = j;
+    }
+    free(m->surf);
+    free(m->on_surface);
+    m->surf = surf;
+    m->on_surface = on;
+    m->nsurf = ntri;
+    surf = NULL;
+    on = NULL;
+    m->topo_version++;
+done:
+    free(f);
+    free(surf);
+    free(on);
+    return rc;
 }

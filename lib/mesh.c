@@ -355,14 +355,116 @@ done:
     return rc;
 }
 
+/* The face-graph checks for prisms (in range, positive Jacobians): a face
+ * (triangle or quad) is shared by at most two prisms, from opposite
+ * sides; every vertex is used, and its prisms form one fan through shared
+ * faces; the prisms are one piece. */
+static int validate_prism_faces(sprout_ctx *ctx, int nv, int ne, const int *conn,
+                                sp_mesh_fault *fault)
+{
+    sp_p6_face *f = NULL;
+    int rc = SPROUT_OK, nf = 5 * ne;
+    int *corner = malloc((size_t)6 * ne * sizeof *corner);
+    int *piece = malloc((size_t)ne * sizeof *piece);
+    int *fans = calloc((size_t)nv, sizeof *fans);
+    if (!corner || !piece || !fans || sp_p6_faces(conn, ne, &f)) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory checking the mesh");
+        goto done;
+    }
+    for (int i = 0; i < 6 * ne; i++)
+        corner[i] = i;
+    for (int e = 0; e < ne; e++)
+        piece[e] = e;
+    for (int i = 0; i < nf;) {
+        int j = i + 1;
+        while (j < nf && memcmp(f[i].v, f[j].v, sizeof f[i].v) == 0)
+            j++;
+        int e0 = f[i].elem, e1 = f[i + 1 < j ? i + 1 : i].elem;
+        if (j - i > 2) {
+            fault_set(fault, e0, e1, -1);
+            rc = sp_error(ctx, SPROUT_EMESH,
+                          "a face of vertices (%d %d %d%s) is shared by %d prisms (%d, %d and %d "
+                          "among them; 0-based): elements overlap", f[i].v[0], f[i].v[1],
+                          f[i].v[2], f[i].v[3] == INT_MAX ? "" : " ...", j - i, e0, e1,
+                          f[i + 2].elem);
+            goto done;
+        }
+        if (j - i == 2) {
+            if (f[i].turn == f[i + 1].turn || e0 == e1) {
+                fault_set(fault, e0, e1, -1);
+                rc = sp_error(ctx, SPROUT_EMESH,
+                              "prisms %d and %d (0-based) overlap: both lie on the same side of "
+                              "their shared face (vertices %d %d %d ...)", e0, e1, f[i].v[0],
+                              f[i].v[1], f[i].v[2]);
+                goto done;
+            }
+            uf_union(piece, e0, e1);
+            const int *c0 = conn + 6 * (size_t)e0, *c1 = conn + 6 * (size_t)e1;
+            for (int k = 0; k < 4 && f[i].v[k] != INT_MAX; k++) {
+                int a = -1, b = -1;
+                for (int l = 0; l < 6; l++) {
+                    a = c0[l] == f[i].v[k] ? l : a;
+                    b = c1[l] == f[i].v[k] ? l : b;
+                }
+                uf_union(corner, 6 * e0 + a, 6 * e1 + b);
+            }
+        }
+        i = j;
+    }
+    for (int i = 0; i < 6 * ne; i++)
+        if (uf_find(corner, i) == i)
+            fans[conn[i]]++;
+    for (int v = 0; v < nv; v++) {
+        if (fans[v] == 0) {
+            fault_set(fault, -1, -1, v);
+            rc = sp_error(ctx, SPROUT_EMESH, "vertex %d (0-based) belongs to no element", v);
+            goto done;
+        }
+        if (fans[v] > 1) {
+            int first = -1, other = -1;
+            for (int i = 0; i < 6 * ne && other < 0; i++)
+                if (conn[i] == v) {
+                    if (first < 0)
+                        first = i;
+                    else if (uf_find(corner, i) != uf_find(corner, first))
+                        other = i;
+                }
+            fault_set(fault, first / 6, other / 6, v);
+            rc = sp_error(ctx, SPROUT_EMESH,
+                          "vertex %d joins %d groups of prisms that share no face around it "
+                          "(prisms %d and %d are in different ones; 0-based): pieces touching "
+                          "at a vertex or an edge are not a solid", v, fans[v], first / 6,
+                          other / 6);
+            goto done;
+        }
+    }
+    int npieces = 0, second = -1;
+    for (int e = 0; e < ne; e++)
+        if (uf_find(piece, e) == e) {
+            npieces++;
+            if (e > 0 && second < 0)
+                second = e;
+        }
+    if (npieces > 1) {
+        fault_set(fault, 0, second, -1);
+        rc = sp_error(ctx, SPROUT_EMESH,
+                      "mesh has %d disconnected pieces (prism 0 is in one, prism %d in another; "
+                      "0-based): sprout needs one connected body", npieces, second);
+    }
+done:
+    free(f);
+    free(corner);
+    free(piece);
+    free(fans);
+    return rc;
+}
+
 int sp_mesh_validate(sprout_ctx *ctx, int type, int nv, const double *x, int ne,
                      const int *conn, sp_mesh_fault *fault)
 {
     fault_set(fault, -1, -1, -1);
     if (type != SPROUT_T4 && type != SPROUT_P6)
         return sp_error(ctx, SPROUT_EINVAL, "unknown element type %d", type);
-    if (type != SPROUT_T4)
-        return sp_error(ctx, SPROUT_EINVAL, "prism (P6) meshes are not supported yet");
     if (nv < type || ne < 1)
         return sp_error(ctx, SPROUT_EMESH,
                         "mesh needs at least one element (got %d vertices, %d elements)", nv, ne);
@@ -391,13 +493,21 @@ int sp_mesh_validate(sprout_ctx *ctx, int type, int nv, const double *x, int ne,
                                 "element %d (0-based) refers to vertex %d, but there are %d "
                                 "vertices", e, c[k], nv);
             }
-        double V = sp_tet_volume(&x[3 * c[0]], &x[3 * c[1]], &x[3 * c[2]], &x[3 * c[3]]);
+        double V = sp_element_volume_of(type, x, c);
         if (!(V > 0)) {
             fault_set(fault, e, -1, -1);
+            if (type == SPROUT_P6)
+                return sp_error(ctx, SPROUT_EMESH,
+                                "prism %d (0-based) is inverted or degenerate: its Jacobian "
+                                "determinant is %g <= 0 at a node or quadrature point (vertices "
+                                "0-2 are the bottom triangle, 3-5 the top, and (x1-x0) x (x2-x0) "
+                                "must point towards the top)", e, V);
             return sp_error(ctx, SPROUT_EMESH, "element %d (0-based) has non-positive volume %g",
                             e, V);
         }
     }
+    if (type == SPROUT_P6)
+        return validate_prism_faces(ctx, nv, ne, conn, fault);
     return validate_faces(ctx, nv, ne, conn, fault);
 }
 

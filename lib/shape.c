@@ -7,16 +7,52 @@
 #include <math.h>
 #include <string.h>
 
+#include "element.h"
 #include "internal.h"
 #include "linalg3.h"
+
+/* Volume, centroid and second moments of a prism mesh by its quadrature
+ * (exact for unwarped prisms). */
+static void prism_moments(const sprout_mesh *m, double *pV, double c[3], double M[9])
+{
+    double V = 0;
+    c[0] = c[1] = c[2] = 0;
+    memset(M, 0, 9 * sizeof *M);
+    for (int pass = 0; pass < 2; pass++)
+        for (int e = 0; e < m->ne; e++) {
+            sp_elem_eval ev;
+            const int *t = &m->conn[6 * e];
+            if (sp_element_eval(m, m->x, e, &ev))
+                continue;
+            for (int q = 0; q < ev.nq; q++) {
+                double y[3] = {0, 0, 0};
+                for (int a = 0; a < 6; a++)
+                    for (int k = 0; k < 3; k++)
+                        y[k] += ev.N[q][a] * m->x[3 * t[a] + k];
+                if (pass == 0) {
+                    V += ev.w[q];
+                    for (int k = 0; k < 3; k++)
+                        c[k] += ev.w[q] * y[k];
+                    continue;
+                }
+                for (int i = 0; i < 3; i++)
+                    for (int j = 0; j < 3; j++)
+                        M[3 * i + j] += ev.w[q] * (y[i] - c[i]) * (y[j] - c[j]);
+            }
+            if (pass == 0 && e == m->ne - 1)
+                for (int k = 0; k < 3; k++)
+                    c[k] /= V;
+        }
+    *pV = V;
+}
 
 static int shape(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out)
 {
     memset(out, 0, sizeof *out);
-    if (m->type != SPROUT_T4)
-        return sp_error(ctx, SPROUT_EINVAL, "shape summary: only tetrahedral meshes so far");
-    double V = 0, c[3] = {0, 0, 0};
-    for (int e = 0; e < m->ne; e++) {
+    double V = 0, c[3] = {0, 0, 0}, M[9] = {0};
+    if (m->type == SPROUT_P6)
+        prism_moments(m, &V, c, M);
+    for (int e = 0; m->type == SPROUT_T4 && e < m->ne; e++) {
         const int *t = &m->conn[4 * e];
         double v = sprout_mesh_element_volume(m, e);
         V += v;
@@ -24,12 +60,11 @@ static int shape(sprout_ctx *ctx, const sprout_mesh *m, sprout_shape *out)
             c[k] += v * 0.25 *
                     (m->x[3 * t[0] + k] + m->x[3 * t[1] + k] + m->x[3 * t[2] + k] + m->x[3 * t[3] + k]);
     }
-    for (int k = 0; k < 3; k++)
+    for (int k = 0; m->type == SPROUT_T4 && k < 3; k++)
         c[k] /= V;
     /* second moments: exact for a linear tet, M = V/20 (sum_a y_a y_a^T + s s^T),
      * y_a = x_a - c, s = sum_a y_a */
-    double M[9] = {0};
-    for (int e = 0; e < m->ne; e++) {
+    for (int e = 0; m->type == SPROUT_T4 && e < m->ne; e++) {
         const int *t = &m->conn[4 * e];
         double v = sprout_mesh_element_volume(m, e), y[4][3], s[3] = {0, 0, 0};
         for (int a = 0; a < 4; a++)

@@ -113,6 +113,16 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         s.saved_set[f] = m->fields[f].was_set;
     }
 
+    if (m->type != SPROUT_T4 && (SP_OPT(ctx, SP_OPT_REFINE) != 0 || SP_OPT(ctx, SP_OPT_ELIDE) != 0)) {
+        rc = sp_error(ctx, SPROUT_EINVAL,
+                      "step %d: option %s is on, but only tetrahedral meshes can be %s (this one "
+                      "is P6): set %s = 0 for a prism mesh", step,
+                      SP_OPT(ctx, SP_OPT_REFINE) != 0 ? "refine" : "elide",
+                      SP_OPT(ctx, SP_OPT_REFINE) != 0 ? "refined" : "elided",
+                      SP_OPT(ctx, SP_OPT_REFINE) != 0 ? "refine" : "elide");
+        goto fail;
+    }
+
     /* 1. interaction */
     double t1 = sp_now();
     if (ctx->interrupted) {
@@ -217,12 +227,28 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
             inv = e < inv ? e : inv;
             continue;
         }
-        double r2 = 0;
+        double r2 = 0, epsm[9];
+        const double *eps_e = &s.eps[9 * nq * e];
+        if (nq > 1) {
+            /* the element's outputs are volume means over its points */
+            sp_elem_eval ev;
+            double W = 0;
+            memset(epsm, 0, sizeof epsm);
+            if (!sp_geom_eval(geom, m, e, &ev))
+                for (int q = 0; q < nq; q++) {
+                    W += ev.w[q];
+                    for (int k = 0; k < 9; k++)
+                        epsm[k] += ev.w[q] * eps_e[9 * q + k];
+                }
+            for (int k = 0; k < 9; k++)
+                epsm[k] = W > 0 ? epsm[k] / W : eps_e[k];
+            eps_e = epsm;
+        }
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++) {
                 double sym = 0.5 * (H[3 * i + j] + H[3 * j + i]);
                 s.growth[9 * e + 3 * i + j] = sym / dt;
-                R[3 * i + j] = s.eps[9 * nq * e + 3 * i + j] - sym;
+                R[3 * i + j] = eps_e[3 * i + j] - sym;
                 s.rrate[9 * e + 3 * i + j] = R[3 * i + j] / dt;
                 r2 += R[3 * i + j] * R[3 * i + j];
             }
@@ -233,12 +259,22 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         s.vort[3 * e + 2] = 0.5 * (H[3] - H[1]) / dt;
         /* the residual strain carried to the next step turns with the tissue */
         double Rq[9];
-        if (retain)
-            sp_mat3_rotate(Q, R, Rq);
-        else
-            memcpy(Rq, R, sizeof Rq);
-        for (int q = 0; q < nq; q++)
+        for (int q = 0; q < nq; q++) {
+            /* at each point its own residual strain (one point: the mean) */
+            if (nq > 1) {
+                double Hq[9];
+                sp_elastic_gradient_at(m, geom, e, q, s.u, Hq);
+                for (int i = 0; i < 3; i++)
+                    for (int j = 0; j < 3; j++)
+                        R[3 * i + j] = s.eps[9 * (nq * e + q) + 3 * i + j] -
+                                       0.5 * (Hq[3 * i + j] + Hq[3 * j + i]);
+            }
+            if (retain)
+                sp_mat3_rotate(Q, R, Rq);
+            else
+                memcpy(Rq, R, sizeof Rq);
             memcpy(&s.resid[9 * (nq * e + q)], Rq, sizeof Rq);
+        }
     }
     if (inv < ne) {
         double H[9], F[9];

@@ -499,8 +499,15 @@ static int m_output(lua_State *L)
     int n = OUTPUT_SIZES[which];
     if (!v)
         return luaL_error(L, "output %s: no step has been taken yet", OUTPUT_NAMES[which]);
+    /* the retained strain is kept per quadrature point: 6 in a prism
+     * (optional argument 4 picks one, 1-based; default the first) */
+    int nq = OUTPUT_IDS[which] == SPROUT_OUT_RESIDUAL_STRAIN && sprout_mesh_type(m) == SPROUT_P6 ? 6 : 1;
+    lua_Integer q = luaL_optinteger(L, 4, 1);
+    if (q < 1 || q > nq)
+        return luaL_error(L, "output %s: quadrature point %d out of range 1..%d",
+                          OUTPUT_NAMES[which], (int)q, nq);
     for (int k = 0; k < n; k++)
-        lua_pushnumber(L, v[n * e + k]);
+        lua_pushnumber(L, v[(size_t)n * (nq * (size_t)e + (size_t)(q - 1)) + k]);
     return n;
 }
 

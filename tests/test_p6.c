@@ -1,0 +1,445 @@
+/*
+ * test_p6.c: the 6-node prism (P6) against exact answers: a linear field's
+ * gradient reproduced at every quadrature point of warped prisms, the
+ * volume of a warped prism against its exact integral, the patch test
+ * (uniform growth along two oblique polarisers reproduced exactly on an
+ * irregular sheet), uniform isotropic and anisotropic growth exact to
+ * round-off, no net rigid motion, the exact linear profile of diffusion,
+ * validation of bad prisms, and refusal of refinement.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "check.h"
+#include "elasticity.h"
+#include "element.h"
+#include "sprout.h"
+
+static uint64_t rng = 0x9e3779b97f4a7c15ULL;
+static double urand(void) /* xorshift64, seeded: runs repeat */
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (double)(rng >> 11) / 9007199254740992.0;
+}
+
+/* A sheet [0,L] x [0,W] x [0,T] of nx x ny cells, each cut into two
+ * triangles, one prism per triangle; with jitter > 0 every vertex moves
+ * (top and bottom independently: the prisms are warped), or, when flat,
+ * only within the sheet's plane and keeping the sides y = 0, W flat. */
+static sprout_mesh *sheet_flat(sprout_ctx *ctx, int nx, int ny, double jitter, int flat)
+{
+    double L = 2, W = 1, T = 0.3;
+    int nb = (nx + 1) * (ny + 1), nv = 2 * nb, ne = 2 * nx * ny;
+    double *x = malloc(3 * (size_t)nv * sizeof *x);
+    int *c = malloc(6 * (size_t)ne * sizeof *c);
+    for (int l = 0; l < 2; l++)
+        for (int j = 0; j <= ny; j++)
+            for (int i = 0; i <= nx; i++) {
+                double *p = &x[3 * (l * nb + j * (nx + 1) + i)];
+                p[0] = L * i / nx + jitter * L / nx * (urand() - 0.5);
+                p[1] = W * j / ny + (flat && (j == 0 || j == ny) ? 0 : 1) * jitter * W / ny *
+                                        (urand() - 0.5);
+                p[2] = T * l + (flat ? 0 : 1) * jitter * T * (urand() - 0.5);
+            }
+    int e = 0;
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            int a = j * (nx + 1) + i, b = a + 1, d = a + nx + 1, cc = d + 1;
+            int t[2][3] = {{a, b, cc}, {a, cc, d}};
+            if ((i + j) % 2)
+                t[0][2] = d, t[1][0] = b; /* the other diagonal: (a b d), (b c d) */
+            for (int k = 0; k < 2; k++, e++)
+                for (int v = 0; v < 3; v++) {
+                    c[6 * e + v] = t[k][v];
+                    c[6 * e + 3 + v] = t[k][v] + nb;
+                }
+        }
+    sprout_mesh *m;
+    CHECK_OK(ctx, sprout_mesh_from_arrays(ctx, SPROUT_P6, nv, x, ne, c, &m));
+    free(x);
+    free(c);
+    return m;
+}
+
+static sprout_mesh *sheet(sprout_ctx *ctx, int nx, int ny, double jitter)
+{
+    return sheet_flat(ctx, nx, ny, jitter, 0);
+}
+
+static void set_field(sprout_mesh *m, const char *name, double a, const double dir[3])
+{
+    int f = sprout_field_find(m, name);
+    double *v = sprout_field_write(m, f);
+    const double *x0 = sprout_mesh_initial_positions(m);
+    for (int i = 0; i < sprout_mesh_num_vertices(m); i++)
+        v[i] = dir ? dir[0] * x0[3 * i] + dir[1] * x0[3 * i + 1] + dir[2] * x0[3 * i + 2] : a;
+}
+
+static double max_abs(const double *v, size_t n)
+{
+    double mx = 0;
+    for (size_t i = 0; i < n; i++)
+        mx = fmax(mx, fabs(v[i]));
+    return mx;
+}
+
+/* A linear field's gradient is exact at every point of a warped prism,
+ * the weights are positive, and the mass of the unit function is the
+ * volume. */
+static void gradients(sprout_ctx *ctx)
+{
+    sprout_mesh *m = sheet(ctx, 4, 3, 0.5);
+    const double Hx[9] = {0.3, -0.2, 0.5, 0.1, 0.7, -0.4, 0.25, 0.05, -0.6};
+    int nv = sprout_mesh_num_vertices(m), ne = sprout_mesh_num_elements(m);
+    double *u = malloc(3 * (size_t)nv * sizeof *u);
+    const double *x = sprout_mesh_positions(m);
+    for (int i = 0; i < nv; i++)
+        for (int a = 0; a < 3; a++)
+            u[3 * i + a] = 0.1 * a + Hx[3 * a] * x[3 * i] + Hx[3 * a + 1] * x[3 * i + 1] +
+                           Hx[3 * a + 2] * x[3 * i + 2];
+    double err = 0;
+    for (int e = 0; e < ne; e++) {
+        for (int q = 0; q < 6; q++) {
+            double H[9];
+            sp_elastic_gradient_at(m, NULL, e, q, u, H);
+            for (int k = 0; k < 9; k++)
+                err = fmax(err, fabs(H[k] - Hx[k]));
+        }
+        sp_elem_eval ev;
+        CHECK(sp_element_eval(m, x, e, &ev) == 0);
+        double W = 0, S = 0;
+        for (int q = 0; q < 6; q++) {
+            CHECK(ev.w[q] > 0);
+            W += ev.w[q];
+            double sn = 0;
+            for (int a = 0; a < 6; a++)
+                sn += ev.N[q][a];
+            S += ev.w[q] * sn;
+        }
+        CHECK(fabs(W - sprout_mesh_element_volume(m, e)) <= 1e-15 * W);
+        CHECK(fabs(S - W) <= 1e-14 * W);
+        double qual = sprout_mesh_element_quality(m, e);
+        CHECK(qual > 0 && qual <= 1);
+    }
+    printf("linear field: max gradient error at the points of warped prisms %.3e\n", err);
+    CHECK(err <= 1e-13);
+    free(u);
+    sprout_mesh_destroy(&m);
+}
+
+/* One warped prism whose volume is known: bottom triangle (0,0,0), (1,0,0),
+ * (0,1,0); top (0,0,1), (1,0,1+a), (0,1,1+b): the top is the plane
+ * z = 1 + a x + b y over the triangle, volume 1/2 + (a + b)/6. The rule is
+ * exact for det J (degree 1 in the triangle, 2 through the thickness).
+ * Twisting the top against the bottom warps the side quads as well. */
+static void prism_volume(sprout_ctx *ctx)
+{
+    double a = 0.3, b = -0.2;
+    double x[18] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1 + a, 0, 1, 1 + b};
+    int c[6] = {0, 1, 2, 3, 4, 5};
+    sprout_mesh *m;
+    CHECK_OK(ctx, sprout_mesh_from_arrays(ctx, SPROUT_P6, 6, x, 1, c, &m));
+    double V = sprout_mesh_element_volume(m, 0), Vx = 0.5 + (a + b) / 6;
+    printf("warped prism volume %.17g, exact %.17g\n", V, Vx);
+    CHECK(fabs(V - Vx) <= 1e-15);
+    double q = sprout_mesh_element_quality(m, 0);
+    CHECK(q > 0 && q < 1);
+    sprout_mesh_destroy(&m);
+    /* a right prism over an equilateral triangle scores 1 */
+    double h = sqrt(3.0) / 2;
+    double y[18] = {0, 0, 0, 1, 0, 0, 0.5, h, 0, 0, 0, 1, 1, 0, 1, 0.5, h, 1};
+    CHECK_OK(ctx, sprout_mesh_from_arrays(ctx, SPROUT_P6, 6, y, 1, c, &m));
+    CHECK(fabs(sprout_mesh_element_quality(m, 0) - 1) < 1e-15);
+    CHECK(fabs(sprout_mesh_element_volume(m, 0) - h / 2) < 1e-15);
+    CHECK(sprout_mesh_num_vertices(m) == 6);
+    for (int i = 0; i < 6; i++)
+        CHECK(sprout_mesh_vertex_on_surface(m, i));
+    sprout_mesh_destroy(&m);
+}
+
+/* Patch test: two oblique linear polarisers, uniform kpar, kpar2, kper;
+ * every element's resultant growth equals the specified tensor. */
+static void patch_test(sprout_ctx *ctx)
+{
+    sprout_mesh *m = sheet(ctx, 6, 4, 0.4);
+    double d1[3] = {0.6, 0.8, 0}, d2[3] = {0.3, -0.1, 0.9};
+    set_field(m, "POL", 0, d1);
+    set_field(m, "POL2", 0, d2);
+    set_field(m, "KPAR", 0.3, NULL);
+    set_field(m, "KPAR2", 0.2, NULL);
+    set_field(m, "KPER", -0.1, NULL);
+    CHECK_OK(ctx, sprout_option_set(ctx, "growth_mode", "linear"));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", 0.05));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-13));
+    CHECK_OK(ctx, sprout_step(ctx, m, NULL, NULL));
+    int ne = sprout_mesh_num_elements(m);
+    const double *G = sprout_mesh_output(m, SPROUT_OUT_SPECIFIED_GROWTH);
+    const double *A = sprout_mesh_output(m, SPROUT_OUT_RESULTANT_GROWTH);
+    double err = 0, gmax = max_abs(G, 9 * (size_t)ne);
+    for (int i = 0; i < 9 * ne; i++)
+        err = fmax(err, fabs(G[i] - A[i]));
+    double rr = max_abs(sprout_mesh_output(m, SPROUT_OUT_RESIDUAL_RATE), 9 * (size_t)ne);
+    double rs = max_abs(sprout_mesh_output(m, SPROUT_OUT_RESIDUAL_STRAIN), 9 * 6 * (size_t)ne);
+    double vo = max_abs(sprout_mesh_output(m, SPROUT_OUT_VORTICITY), 3 * (size_t)ne);
+    printf("P6 patch test: max |resultant - specified| / max|G| = %.3e, residual rate %.3e, "
+           "residual strain at the points %.3e, vorticity %.3e\n",
+           err / gmax, rr, rs, vo);
+    CHECK(err <= 1e-10 * gmax);
+    CHECK(rr <= 1e-10 * gmax);
+    CHECK(rs <= 1e-10 * gmax * 0.05);
+    CHECK(vo <= 1e-10 * gmax);
+    const double *p = sprout_mesh_output(m, SPROUT_OUT_POLARITY);
+    const double *q = sprout_mesh_output(m, SPROUT_OUT_POLARITY2);
+    double perr = 0, qn = sqrt(0.3 * 0.3 + 0.1 * 0.1 + 0.9 * 0.9);
+    /* q: d2 made orthogonal to d1 */
+    double dd = 0.6 * 0.3 + 0.8 * -0.1, qv[3] = {0.3 - dd * 0.6, -0.1 - dd * 0.8, 0.9};
+    qn = sqrt(qv[0] * qv[0] + qv[1] * qv[1] + qv[2] * qv[2]);
+    for (int e = 0; e < ne; e++)
+        for (int k = 0; k < 3; k++) {
+            perr = fmax(perr, fabs(p[3 * e + k] - d1[k]));
+            perr = fmax(perr, fabs(q[3 * e + k] - qv[k] / qn));
+        }
+    CHECK_MSG(perr < 1e-12, "polarity frame error %g", perr);
+    sprout_mesh_destroy(&m);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-8));
+}
+
+/* Uniform isotropic growth: a similarity about the fixed volume centroid,
+ * zero residual, sizes e^{kT} (exponential) or (1 + k dt)^n (linear). */
+static void uniform_growth(sprout_ctx *ctx, const char *mode, double dt)
+{
+    sprout_mesh *m = sheet(ctx, 5, 4, 0.4);
+    double k = 0.8, T = 0.6;
+    set_field(m, "KPAR", k, NULL);
+    set_field(m, "KPAR2", k, NULL);
+    set_field(m, "KPER", k, NULL);
+    CHECK_OK(ctx, sprout_option_set(ctx, "growth_mode", mode));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", dt));
+    int n = (int)lround(T / dt), nv = sprout_mesh_num_vertices(m);
+    int ne = sprout_mesh_num_elements(m);
+    sprout_shape sh;
+    CHECK_OK(ctx, sprout_mesh_shape(ctx, m, &sh));
+    double c0[3] = {sh.centroid[0], sh.centroid[1], sh.centroid[2]}, maxr = 0;
+    for (int s = 0; s < n; s++) {
+        CHECK_OK(ctx, sprout_step(ctx, m, NULL, NULL));
+        maxr = fmax(maxr, max_abs(sprout_mesh_output(m, SPROUT_OUT_RESIDUAL_RATE), 9 * (size_t)ne));
+    }
+    double scale = strcmp(mode, "linear") == 0 ? pow(1 + k * dt, n) : exp(k * T);
+    const double *x = sprout_mesh_positions(m), *x0 = sprout_mesh_initial_positions(m);
+    double err = 0;
+    for (int i = 0; i < nv; i++)
+        for (int j = 0; j < 3; j++)
+            err = fmax(err, fabs(x[3 * i + j] - c0[j] - scale * (x0[3 * i + j] - c0[j])));
+    printf("P6 uniform %-11s dt=%-4g: max |x - s x0| / s = %.3e, max residual rate %.3e\n", mode,
+           dt, err / scale, maxr);
+    CHECK_MSG(err <= 1e-9 * scale, "%s dt %g: error %g", mode, dt, err / scale);
+    CHECK(maxr <= 1e-9);
+    sprout_mesh_destroy(&m);
+}
+
+/* Uniform growth along two orthogonal linear polarisers: three
+ * independent stretches e^{kT}; no rotation is added (the sheet's second
+ * moments are anisotropic, but a pure stretch has zero vorticity). */
+static void polarised_sheet(sprout_ctx *ctx)
+{
+    sprout_mesh *m = sheet(ctx, 5, 4, 0.4);
+    double dx[3] = {1, 0, 0}, dy[3] = {0, 1, 0};
+    double kpar = 0.9, kpar2 = 0.5, kper = 0.2, T = 0.5, dt = 0.1;
+    set_field(m, "POL", 0, dx);
+    set_field(m, "POL2", 0, dy);
+    set_field(m, "KPAR", kpar, NULL);
+    set_field(m, "KPAR2", kpar2, NULL);
+    set_field(m, "KPER", kper, NULL);
+    CHECK_OK(ctx, sprout_option_set(ctx, "growth_mode", "exponential"));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", dt));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-13));
+    sprout_shape sh;
+    CHECK_OK(ctx, sprout_mesh_shape(ctx, m, &sh));
+    double c0[3] = {sh.centroid[0], sh.centroid[1], sh.centroid[2]};
+    for (int s = 0; s < 5; s++)
+        CHECK_OK(ctx, sprout_step(ctx, m, NULL, NULL));
+    double sc[3] = {exp(kpar * T), exp(kpar2 * T), exp(kper * T)}, err = 0;
+    const double *x = sprout_mesh_positions(m), *x0 = sprout_mesh_initial_positions(m);
+    for (int i = 0; i < sprout_mesh_num_vertices(m); i++)
+        for (int j = 0; j < 3; j++)
+            err = fmax(err, fabs(x[3 * i + j] - c0[j] - sc[j] * (x0[3 * i + j] - c0[j])) / sc[j]);
+    printf("P6 two polarisers: max |x - diag(e^kT) x0| = %.3e\n", err);
+    CHECK(err <= 1e-9);
+    sprout_mesh_destroy(&m);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-8));
+}
+
+/* Growth that varies across the sheet bends and strains it; the step adds
+ * no net translation or rotation (volume means of u and of the vorticity
+ * vanish). */
+static void no_rigid_motion(sprout_ctx *ctx)
+{
+    sprout_mesh *m = sheet(ctx, 6, 3, 0.4);
+    int nv = sprout_mesh_num_vertices(m), ne = sprout_mesh_num_elements(m);
+    int f = sprout_field_find(m, "KPAR");
+    double *v = sprout_field_write(m, f);
+    const double *x0 = sprout_mesh_initial_positions(m);
+    for (int i = 0; i < nv; i++)
+        v[i] = 0.5 * x0[3 * i] * x0[3 * i] + 2 * x0[3 * i + 2] + 0.3 * x0[3 * i + 1];
+    CHECK_OK(ctx, sprout_option_set(ctx, "growth_mode", "linear"));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", 0.02));
+    CHECK_OK(ctx, sprout_step(ctx, m, NULL, NULL));
+    const double *u = sprout_mesh_output(m, SPROUT_OUT_DISPLACEMENT_RATE);
+    /* sp_rigid_mean uses the current positions: put back the pre-step ones */
+    double *saved = malloc(3 * (size_t)nv * sizeof *saved);
+    memcpy(saved, m->x, 3 * (size_t)nv * sizeof *saved);
+    for (int i = 0; i < 3 * nv; i++)
+        m->x[i] -= 0.02 * u[i];
+    double t[3], w[3], c[3];
+    sp_rigid_mean(m, NULL, u, t, w, c);
+    memcpy(m->x, saved, 3 * (size_t)nv * sizeof *saved);
+    free(saved);
+    double umax = max_abs(u, 3 * (size_t)nv);
+    double vmax = max_abs(sprout_mesh_output(m, SPROUT_OUT_VORTICITY), 3 * (size_t)ne);
+    printf("P6 no net motion: |mean u| %.2e |mean vorticity| %.2e (max |u| %.2e, max |w| %.2e)\n",
+           fmax(fabs(t[0]), fmax(fabs(t[1]), fabs(t[2]))),
+           fmax(fabs(w[0]), fmax(fabs(w[1]), fabs(w[2]))), umax, vmax);
+    CHECK(umax > 1e-3 && vmax > 1e-3); /* the test means something */
+    for (int k = 0; k < 3; k++) {
+        CHECK(fabs(t[k]) <= 1e-12 * umax);
+        CHECK(fabs(w[k]) <= 1e-12 * vmax);
+    }
+    sprout_mesh_destroy(&m);
+}
+
+/* Diffusion clamped to x/2 at the two ends of the sheet reaches the exact
+ * linear profile (P6 reproduces it on warped prisms; the free surfaces are
+ * planes along x, so zero flux holds for it). */
+static void diffusion(sprout_ctx *ctx)
+{
+    sprout_mesh *m = sheet_flat(ctx, 8, 3, 0.5, 1);
+    int nv = sprout_mesh_num_vertices(m), f;
+    CHECK_OK(ctx, sprout_field_add(ctx, m, "A", &f));
+    CHECK_OK(ctx, sprout_field_set_diffusion(ctx, m, f, 1.0));
+    const double *x = sprout_mesh_positions(m);
+    double lo = 1e9, hi = -1e9;
+    for (int i = 0; i < nv; i++)
+        lo = fmin(lo, x[3 * i]), hi = fmax(hi, x[3 * i]);
+    double *v = sprout_field_write(m, f);
+    int nclamp = 0;
+    for (int i = 0; i < nv; i++) {
+        /* clamp the end vertices at the exact values of the profile */
+        if (x[3 * i] < lo + 0.15 || x[3 * i] > hi - 0.15) {
+            v[i] = x[3 * i] / 2;
+            CHECK_OK(ctx, sprout_field_clamp(ctx, m, f, i, 1));
+            nclamp++;
+        } else {
+            v[i] = 0.5;
+        }
+    }
+    CHECK(nclamp > 0 && nclamp < nv);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", 1e3));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-13));
+    for (int s = 0; s < 3; s++)
+        CHECK_OK(ctx, sprout_step(ctx, m, NULL, NULL));
+    const double *c = sprout_field_read(m, f);
+    double err = 0;
+    for (int i = 0; i < nv; i++)
+        err = fmax(err, fabs(c[i] - x[3 * i] / 2));
+    printf("P6 diffusion: max |c - x/2| = %.3e\n", err);
+    CHECK(err <= 1e-9);
+    sprout_mesh_destroy(&m);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-8));
+}
+
+/* Bad prisms are refused with the element named; refinement and elision
+ * are refused before the step changes anything. */
+static void refusals(sprout_ctx *ctx)
+{
+    double x[24] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1,
+                    1, 1, 0, 1, 1, 1};
+    int good[12] = {0, 1, 2, 3, 4, 5, 1, 6, 2, 4, 7, 5};
+    sprout_mesh *m = NULL;
+    CHECK_OK(ctx, sprout_mesh_from_arrays(ctx, SPROUT_P6, 8, x, 2, good, &m));
+    CHECK(sprout_mesh_type(m) == SPROUT_P6);
+    sprout_mesh_destroy(&m);
+    /* bottom triangle turned the wrong way: inverted */
+    int flip[6] = {0, 2, 1, 3, 5, 4};
+    CHECK(sprout_mesh_from_arrays(ctx, SPROUT_P6, 6, x, 1, flip, &m) == SPROUT_EMESH);
+    CHECK(strstr(sprout_errmsg(ctx), "prism 0") != NULL);
+    /* top and bottom swapped: inverted */
+    int swap[6] = {3, 4, 5, 0, 1, 2};
+    CHECK(sprout_mesh_from_arrays(ctx, SPROUT_P6, 6, x, 1, swap, &m) == SPROUT_EMESH);
+    /* a top vertex dragged below the bottom: a node's Jacobian is negative */
+    double y[18] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, -0.5, 0, 1, 1};
+    int one[6] = {0, 1, 2, 3, 4, 5};
+    CHECK(sprout_mesh_from_arrays(ctx, SPROUT_P6, 6, y, 1, one, &m) == SPROUT_EMESH);
+    /* the same prism twice: overlap */
+    int twice[12] = {0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 4, 5};
+    CHECK(sprout_mesh_from_arrays(ctx, SPROUT_P6, 6, x, 2, twice, &m) == SPROUT_EMESH);
+    CHECK(strstr(sprout_errmsg(ctx), "overlap") != NULL);
+    /* the second prism folded back onto the first across their shared quad */
+    double z[24] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1,
+                    0.2, 0.2, 0, 0.2, 0.2, 1};
+    int fold[12] = {0, 1, 2, 3, 4, 5, 2, 1, 6, 5, 4, 7};
+    CHECK(sprout_mesh_from_arrays(ctx, SPROUT_P6, 8, z, 2, fold, &m) == SPROUT_EMESH);
+    /* two prisms touching along an edge only */
+    double w[30] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1,
+                    -1, 0, 0, 0, -1, 0, -1, 0, 1, 0, -1, 1};
+    int edge[12] = {0, 1, 2, 3, 4, 5, 0, 6, 7, 3, 8, 9};
+    CHECK(sprout_mesh_from_arrays(ctx, SPROUT_P6, 10, w, 2, edge, &m) == SPROUT_EMESH);
+    CHECK(strstr(sprout_errmsg(ctx), "not a solid") != NULL);
+    /* an unused vertex */
+    CHECK(sprout_mesh_from_arrays(ctx, SPROUT_P6, 8, x, 1, good, &m) == SPROUT_EMESH);
+    CHECK(strstr(sprout_errmsg(ctx), "belongs to no element") != NULL);
+    /* refine / elide on a prism mesh: refused before anything moves */
+    m = sheet(ctx, 3, 2, 0.2);
+    set_field(m, "KPAR", 0.5, NULL);
+    size_t nx = 3 * (size_t)sprout_mesh_num_vertices(m);
+    double *before = malloc(nx * sizeof *before);
+    memcpy(before, sprout_mesh_positions(m), nx * sizeof *before);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "refine", 1));
+    CHECK(sprout_step(ctx, m, NULL, NULL) == SPROUT_EINVAL);
+    CHECK(strstr(sprout_errmsg(ctx), "only tetrahedral meshes can be refined") != NULL);
+    CHECK(memcmp(before, sprout_mesh_positions(m), nx * sizeof *before) == 0);
+    CHECK(sprout_mesh_step_number(m) == 0);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "refine", 0));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "elide", 1));
+    CHECK(sprout_step(ctx, m, NULL, NULL) == SPROUT_EINVAL);
+    CHECK(strstr(sprout_errmsg(ctx), "elided") != NULL);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "elide", 0));
+    int ns;
+    CHECK(sprout_mesh_refine(ctx, m, &ns) == SPROUT_EINVAL);
+    /* an inverting step is refused and leaves the mesh as it was */
+    /* linear mode: eps* = -1.5 I, x -> -0.5 x */
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", 1));
+    CHECK_OK(ctx, sprout_option_set(ctx, "growth_mode", "linear"));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "max_step_growth", 100));
+    set_field(m, "KPAR", -1.5, NULL);
+    set_field(m, "KPAR2", -1.5, NULL);
+    set_field(m, "KPER", -1.5, NULL);
+    int rc = sprout_step(ctx, m, NULL, NULL);
+    printf("P6 huge step: rc %d (%s)\n", rc, sprout_errmsg(ctx));
+    CHECK(rc == SPROUT_EINVERT);
+    CHECK(memcmp(before, sprout_mesh_positions(m), nx * sizeof *before) == 0);
+    CHECK(sprout_mesh_step_number(m) == 0);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "max_step_growth", 0.5));
+    free(before);
+    sprout_mesh_destroy(&m);
+}
+
+int main(void)
+{
+    sprout_ctx *ctx;
+    CHECK_OK(NULL, sprout_ctx_create(&ctx));
+    gradients(ctx);
+    prism_volume(ctx);
+    patch_test(ctx);
+    uniform_growth(ctx, "exponential", 0.1);
+    uniform_growth(ctx, "exponential", 0.3);
+    uniform_growth(ctx, "linear", 0.1);
+    polarised_sheet(ctx);
+    no_rigid_motion(ctx);
+    diffusion(ctx);
+    refusals(ctx);
+    sprout_ctx_destroy(&ctx);
+    CHECK_DONE();
+}
