@@ -152,6 +152,33 @@ int sprout_mesh_box(sprout_ctx *ctx, const double half[3], const int n[3],
  * the radius, surface vertices exactly on the sphere. */
 int sprout_mesh_sphere(sprout_ctx *ctx, double radius, int resolution,
                        sprout_mesh **out);
+/* Sheets one prism (SPROUT_P6) thick. A triangle mesh (nv vertices xyz,
+ * nt triangles tri, 0-based) extruded by thickness/2 to either side along
+ * each vertex's normal (the area-weighted mean of its triangles' normals
+ * (b - a) x (c - a), which point from the bottom layer, vertices 0..nv-1,
+ * to the top, nv..2nv-1; prism i stands on triangle i). */
+int sprout_mesh_extrude(sprout_ctx *ctx, int nv, const double *xyz, int nt, const int *tri,
+                        double thickness, sprout_mesh **out);
+/* The rectangle [-lx/2, lx/2] x [-ly/2, ly/2] in the plane z = 0, of nx x ny
+ * cells each cut into two triangles (the diagonals alternate), extruded to
+ * z in [-thickness/2, thickness/2]. Vertex (i, j) of the bottom layer is
+ * i + (nx+1) j, of the top that plus (nx+1)(ny+1). */
+int sprout_mesh_sheet(sprout_ctx *ctx, double lx, double ly, double thickness, int nx, int ny,
+                      sprout_mesh **out);
+/* The disc of the given radius about the z axis, extruded to z in
+ * [-thickness/2, thickness/2]: a centre vertex and `resolution` rings, ring
+ * k of 6k vertices at radius radius k / resolution (6 resolution^2 prisms;
+ * resolution in 1..10000). */
+int sprout_mesh_disc(sprout_ctx *ctx, double radius, double thickness, int resolution,
+                     sprout_mesh **out);
+/* A copy of m's elements with every coordinate of its current positions
+ * moved by amplitude * (2U - 1), U uniform in [0, 1) from a splitmix64
+ * stream started at seed: the same seed gives the same mesh on every
+ * machine. The new mesh is validated (an amplitude that inverts an element
+ * is refused, naming it); m's fields, sets and constraints are not copied.
+ * m NULL: SPROUT_EMISUSE; amplitude negative or not finite: SPROUT_EINVAL. */
+int sprout_mesh_perturb(sprout_ctx *ctx, const sprout_mesh *m, double amplitude,
+                        unsigned long long seed, sprout_mesh **out);
 /* A mesh from arrays: nv vertices (xyz, 3*nv) and ne elements of `type`
  * (conn, type*ne, 0-based). Every element must have positive volume.
  * A prism (SPROUT_P6) lists its bottom triangle (0, 1, 2), then the top

@@ -1,6 +1,11 @@
 /*
  * meshgen.c: built-in mesh generators.
  *
+ *  - sprout_mesh_sheet / sprout_mesh_disc / sprout_mesh_extrude: one layer
+ *    of prisms (P6) over a triangulated rectangle, a disc of concentric
+ *    rings, or any triangle mesh; sprout_mesh_perturb: every vertex moved
+ *    by a seeded, portable (splitmix64) random amount.
+ *
  *  - sprout_mesh_cube / sprout_mesh_box: a structured grid of nx*ny*nz cells,
  *    each cut into 6 tetrahedra around its main diagonal (Kuhn/Freudenthal
  *    subdivision; every cell uses the same diagonal direction, so the mesh is
@@ -652,5 +657,256 @@ done:
     free(map);
     free(x);
     free(conn);
+    return rc;
+}
+
+/* ------------------------------------------------------------ prism sheets
+ *
+ * One layer of prisms over a triangle mesh: vertex i of the surface gives
+ * vertex i (bottom, x - n t/2) and nb + i (top, x + n t/2), n the unit
+ * normal at the vertex (the area-weighted mean of its triangles' normals,
+ * which follow the triangles' turn: (b - a) x (c - a)).
+ */
+
+static int mg_extrude(sprout_ctx *ctx, const char *who, int nb, const double *xyz, int nt,
+                      const int *tri, double thickness, sprout_mesh **out)
+{
+    if (!(thickness > 0) || !isfinite(thickness))
+        return sp_error(ctx, SPROUT_EINVAL, "%s: thickness must be positive and finite (got %g)",
+                        who, thickness);
+    if (nb < 3 || nt < 1)
+        return sp_error(ctx, SPROUT_EINVAL, "%s: needs at least one triangle (got %d vertices, "
+                        "%d triangles)", who, nb, nt);
+    if (nb > INT_MAX / 2 - 1 || nt > INT_MAX / 6)
+        return sp_error(ctx, SPROUT_EINVAL, "%s: %d vertices, %d triangles is too many", who, nb,
+                        nt);
+    for (int k = 0; k < 3 * nt; k++)
+        if (tri[k] < 0 || tri[k] >= nb)
+            return sp_error(ctx, SPROUT_EMESH,
+                            "%s: triangle %d (0-based) refers to vertex %d, but there are %d", who,
+                            k / 3, tri[k], nb);
+    double *n = calloc(3 * (size_t)nb, sizeof *n);
+    double *x = malloc(6 * (size_t)nb * sizeof *x);
+    int *conn = malloc(6 * (size_t)nt * sizeof *conn);
+    if (!n || !x || !conn) {
+        free(n);
+        free(x);
+        free(conn);
+        return sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory (%d triangles)", who, nt);
+    }
+    for (int t = 0; t < nt; t++) {
+        const double *a = &xyz[3 * tri[3 * t]], *b = &xyz[3 * tri[3 * t + 1]],
+                     *c = &xyz[3 * tri[3 * t + 2]];
+        double u[3], v[3];
+        for (int k = 0; k < 3; k++)
+            u[k] = b[k] - a[k], v[k] = c[k] - a[k];
+        double fn[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                        u[0] * v[1] - u[1] * v[0]};
+        for (int j = 0; j < 3; j++)
+            for (int k = 0; k < 3; k++)
+                n[3 * tri[3 * t + j] + k] += fn[k];
+        for (int j = 0; j < 3; j++) {
+            conn[6 * t + j] = tri[3 * t + j];
+            conn[6 * t + 3 + j] = tri[3 * t + j] + nb;
+        }
+    }
+    for (int i = 0; i < nb; i++) {
+        double *ni = &n[3 * i], l = sqrt(ni[0] * ni[0] + ni[1] * ni[1] + ni[2] * ni[2]);
+        if (!(l > 0) || !isfinite(l)) {
+            free(n);
+            free(x);
+            free(conn);
+            return sp_error(ctx, SPROUT_EMESH,
+                            "%s: vertex %d (0-based) has no normal (it is in no triangle, or its "
+                            "triangles cancel)", who, i);
+        }
+        for (int k = 0; k < 3; k++) {
+            x[3 * i + k] = xyz[3 * i + k] - 0.5 * thickness * ni[k] / l;
+            x[3 * (nb + i) + k] = xyz[3 * i + k] + 0.5 * thickness * ni[k] / l;
+        }
+    }
+    free(n);
+    return sp_mesh_create(ctx, SPROUT_P6, 2 * nb, x, nt, conn, out);
+}
+
+int sprout_mesh_extrude(sprout_ctx *ctx, int nv, const double *xyz, int nt, const int *tri,
+                        double thickness, sprout_mesh **out)
+{
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
+    SP_CHECK(ctx, nv >= 0, "nv %d is negative", nv);
+    SP_CHECK(ctx, nt >= 0, "nt %d is negative", nt);
+    SP_CHECK(ctx, xyz || nv == 0, "xyz is NULL (nv %d)", nv);
+    SP_CHECK(ctx, tri || nt == 0, "tri is NULL (nt %d)", nt);
+    for (int i = 0; i < 3 * nv; i++)
+        if (!isfinite(xyz[i]))
+            return sp_error(ctx, SPROUT_ENAN, "extrude: vertex %d (0-based) has a non-finite "
+                            "coordinate", i / 3);
+    return mg_extrude(ctx, "extrude", nv, xyz, nt, tri, thickness, out);
+}
+
+int sprout_mesh_sheet(sprout_ctx *ctx, double lx, double ly, double thickness, int nx, int ny,
+                      sprout_mesh **out)
+{
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
+    if (!(lx > 0) || !isfinite(lx) || !(ly > 0) || !isfinite(ly))
+        return sp_error(ctx, SPROUT_EINVAL,
+                        "sheet: the sides must be positive and finite (got %g x %g)", lx, ly);
+    if (nx < 1 || ny < 1)
+        return sp_error(ctx, SPROUT_EINVAL, "sheet: divisions must be >= 1 (got %d x %d)", nx,
+                        ny);
+    if ((double)(nx + 1.0) * (ny + 1.0) > INT_MAX / 4 || 2.0 * nx * (double)ny > INT_MAX / 6)
+        return sp_error(ctx, SPROUT_EINVAL, "sheet: %d x %d cells is too many", nx, ny);
+    int nb = (nx + 1) * (ny + 1), nt = 2 * nx * ny;
+    double *x = malloc(3 * (size_t)nb * sizeof *x);
+    int *tri = malloc(3 * (size_t)nt * sizeof *tri);
+    if (!x || !tri) {
+        free(x);
+        free(tri);
+        return sp_error(ctx, SPROUT_ENOMEM, "sheet: out of memory (%d x %d cells)", nx, ny);
+    }
+    for (int j = 0; j <= ny; j++)
+        for (int i = 0; i <= nx; i++) {
+            double *p = &x[3 * (j * (nx + 1) + i)];
+            p[0] = 0.5 * lx * (2.0 * i - nx) / nx;
+            p[1] = 0.5 * ly * (2.0 * j - ny) / ny;
+            p[2] = 0;
+        }
+    int *t = tri;
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            int a = j * (nx + 1) + i, b = a + 1, d = a + nx + 1, c = d + 1;
+            /* diagonals alternate, so the mesh has no preferred direction */
+            int s[6] = {a, b, c, a, c, d};
+            if ((i + j) % 2) {
+                int o[6] = {a, b, d, b, c, d};
+                memcpy(s, o, sizeof s);
+            }
+            memcpy(t, s, sizeof s);
+            t += 6;
+        }
+    int rc = mg_extrude(ctx, "sheet", nb, x, nt, tri, thickness, out);
+    free(x);
+    free(tri);
+    return rc;
+}
+
+int sprout_mesh_disc(sprout_ctx *ctx, double radius, double thickness, int resolution,
+                     sprout_mesh **out)
+{
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, out);
+    if (!(radius > 0) || !isfinite(radius))
+        return sp_error(ctx, SPROUT_EINVAL, "disc: radius must be positive and finite (got %g)",
+                        radius);
+    if (resolution < 1 || resolution > 10000)
+        return sp_error(ctx, SPROUT_EINVAL, "disc: resolution must be in 1..10000 (got %d)",
+                        resolution);
+    /* rings k = 1..n of 6k vertices at radius R k / n around the centre;
+     * between rings k-1 and k, 6(2k-1) triangles */
+    int n = resolution, nb = 1 + 3 * n * (n + 1), nt = 6 * n * n;
+    double *x = malloc(3 * (size_t)nb * sizeof *x);
+    int *tri = malloc(3 * (size_t)nt * sizeof *tri);
+    if (!x || !tri) {
+        free(x);
+        free(tri);
+        return sp_error(ctx, SPROUT_ENOMEM, "disc: out of memory (resolution %d)", n);
+    }
+    x[0] = x[1] = x[2] = 0;
+    for (int k = 1; k <= n; k++) {
+        int first = 1 + 3 * k * (k - 1);
+        for (int j = 0; j < 6 * k; j++) {
+            double a = 2 * M_PI * j / (6.0 * k), r = radius * k / n;
+            double *p = &x[3 * (first + j)];
+            p[0] = r * cos(a);
+            p[1] = r * sin(a);
+            p[2] = 0;
+        }
+    }
+    int *t = tri;
+    for (int k = 1; k <= n; k++) {
+        int in0 = k == 1 ? 0 : 1 + 3 * (k - 1) * (k - 2), nin = k == 1 ? 1 : 6 * (k - 1);
+        int out0 = 1 + 3 * k * (k - 1), nout = 6 * k;
+        if (k == 1) {
+            for (int j = 0; j < 6; j++, t += 3) {
+                t[0] = 0;
+                t[1] = out0 + j;
+                t[2] = out0 + (j + 1) % 6;
+            }
+            continue;
+        }
+        /* walk both rings by angle: advance the one whose next vertex comes
+         * first (compared exactly, in integers: (i+1)/nin vs (o+1)/nout) */
+        int i = 0, o = 0;
+        while (i < nin || o < nout) {
+            int adv_out = o < nout && (i >= nin || (long)(o + 1) * nin <= (long)(i + 1) * nout);
+            if (adv_out) {
+                t[0] = in0 + i % nin;
+                t[1] = out0 + o;
+                t[2] = out0 + (o + 1) % nout;
+                o++;
+            } else {
+                t[0] = in0 + i;
+                t[1] = out0 + o % nout;
+                t[2] = in0 + (i + 1) % nin;
+                i++;
+            }
+            t += 3;
+        }
+    }
+    int rc = mg_extrude(ctx, "disc", nb, x, nt, tri, thickness, out);
+    free(x);
+    free(tri);
+    return rc;
+}
+
+/* splitmix64 (Steele, Lea and Flood): a portable stream, so a seed gives
+ * the same mesh on every machine; a double in [0, 1) from its top 53 bits
+ * (exact arithmetic from there on) */
+static uint64_t mg_splitmix(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+int sprout_mesh_perturb(sprout_ctx *ctx, const sprout_mesh *m, double amplitude,
+                        unsigned long long seed, sprout_mesh **out)
+{
+    if (out)
+        *out = NULL;
+    SP_CHECK_CTX(ctx);
+    SP_CHECK_PTR(ctx, m);
+    SP_CHECK_PTR(ctx, out);
+    if (!(amplitude >= 0) || !isfinite(amplitude))
+        return sp_error(ctx, SPROUT_EINVAL,
+                        "perturb: amplitude must be >= 0 and finite (got %g)", amplitude);
+    double *x = malloc(3 * (size_t)m->nv * sizeof *x);
+    int *conn = malloc((size_t)m->type * m->ne * sizeof *conn);
+    if (!x || !conn) {
+        free(x);
+        free(conn);
+        return sp_error(ctx, SPROUT_ENOMEM, "perturb: out of memory");
+    }
+    uint64_t s = seed;
+    for (int i = 0; i < 3 * m->nv; i++) {
+        double r = (double)(mg_splitmix(&s) >> 11) * 0x1p-53; /* [0, 1) */
+        x[i] = m->x[i] + amplitude * (2 * r - 1);
+    }
+    memcpy(conn, m->conn, (size_t)m->type * m->ne * sizeof *conn);
+    int rc = sp_mesh_create(ctx, m->type, m->nv, x, m->ne, conn, out);
+    if (rc) {
+        char msg[sizeof ctx->errmsg];
+        memcpy(msg, ctx->errmsg, sizeof msg);
+        sp_error(ctx, rc, "perturb (amplitude %g, seed %llu): %s", amplitude, seed, msg);
+    }
     return rc;
 }

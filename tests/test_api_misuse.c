@@ -219,6 +219,51 @@ static void t_mesh_sphere(void)
     MISUSE("sprout_mesh_sphere", "out", sprout_mesh_sphere(ctx, 1, 1, NULL));
 }
 
+static void t_mesh_sheet(void)
+{
+    sprout_mesh *m = POISON;
+    MISUSE_NOCTX(sprout_mesh_sheet(NULL, 1, 1, 0.1, 1, 1, &m));
+    CHECK(m == NULL);
+    MISUSE("sprout_mesh_sheet", "out", sprout_mesh_sheet(ctx, 1, 1, 0.1, 1, 1, NULL));
+}
+
+static void t_mesh_disc(void)
+{
+    sprout_mesh *m = POISON;
+    MISUSE_NOCTX(sprout_mesh_disc(NULL, 1, 0.1, 1, &m));
+    CHECK(m == NULL);
+    MISUSE("sprout_mesh_disc", "out", sprout_mesh_disc(ctx, 1, 0.1, 1, NULL));
+}
+
+static void t_mesh_extrude(void)
+{
+    static const double X[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    static const int TRI[3] = {0, 1, 2};
+    sprout_mesh *m = POISON;
+    MISUSE_NOCTX(sprout_mesh_extrude(NULL, 3, X, 1, TRI, 0.1, &m));
+    CHECK(m == NULL);
+    const char *F = "sprout_mesh_extrude";
+    MISUSE(F, "out", sprout_mesh_extrude(ctx, 3, X, 1, TRI, 0.1, NULL));
+    m = POISON;
+    MISUSE(F, "nv", sprout_mesh_extrude(ctx, -1, X, 1, TRI, 0.1, &m));
+    CHECK(m == NULL);
+    MISUSE(F, "nt", sprout_mesh_extrude(ctx, 3, X, -1, TRI, 0.1, &m));
+    MISUSE(F, "xyz", sprout_mesh_extrude(ctx, 3, NULL, 1, TRI, 0.1, &m));
+    MISUSE(F, "tri", sprout_mesh_extrude(ctx, 3, X, 1, NULL, 0.1, &m));
+    CHECK(m == NULL);
+}
+
+static void t_mesh_perturb(void)
+{
+    sprout_mesh *m = POISON;
+    MISUSE_NOCTX(sprout_mesh_perturb(NULL, mesh, 0.01, 1, &m));
+    CHECK(m == NULL);
+    m = POISON;
+    MISUSE("sprout_mesh_perturb", "m", sprout_mesh_perturb(ctx, NULL, 0.01, 1, &m));
+    CHECK(m == NULL);
+    MISUSE("sprout_mesh_perturb", "out", sprout_mesh_perturb(ctx, mesh, 0.01, 1, NULL));
+}
+
 static void t_mesh_from_arrays(void)
 {
     const double *x = sprout_mesh_positions(mesh);
@@ -702,7 +747,8 @@ static const struct {
     T(ctx_create), T(ctx_destroy), T(threads), T(errmsg), T(errcode), T(set_error),
     T(set_log), T(interrupt), T(last_stats_sized),
     T(option_set), T(option_set_number), T(option_number), T(option_get), T(option_info),
-    T(mesh_cube), T(mesh_box), T(mesh_sphere), T(mesh_from_arrays), T(mesh_read_msh),
+    T(mesh_cube), T(mesh_box), T(mesh_sphere), T(mesh_sheet), T(mesh_disc),
+    T(mesh_extrude), T(mesh_perturb), T(mesh_from_arrays), T(mesh_read_msh),
     T(mesh_destroy), T(mesh_reset), T(mesh_type), T(mesh_num_vertices),
     T(mesh_num_elements), T(mesh_positions), T(mesh_initial_positions), T(mesh_elements),
     T(mesh_vertex_on_surface), T(mesh_time), T(mesh_step_number), T(mesh_element_volume),

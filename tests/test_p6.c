@@ -426,6 +426,105 @@ static void refusals(sprout_ctx *ctx)
     sprout_mesh_destroy(&m);
 }
 
+/* The generators: counts, exact volumes (the disc's triangles tile the
+ * 6n-gon inscribed in its rim), valid prisms; the perturbation is the
+ * splitmix64 stream (its first output for seed 0 is the published
+ * 0xe220a8397b1dcdaf), the same for the same seed, bounded by the
+ * amplitude; uniform growth of a perturbed disc stays exact. */
+static void generators(sprout_ctx *ctx)
+{
+    sprout_mesh *m, *p, *p2;
+    CHECK_OK(ctx, sprout_mesh_sheet(ctx, 3, 2, 0.25, 6, 4, &m));
+    CHECK(sprout_mesh_type(m) == SPROUT_P6);
+    CHECK(sprout_mesh_num_vertices(m) == 2 * 7 * 5 && sprout_mesh_num_elements(m) == 48);
+    double V = 0;
+    for (int e = 0; e < sprout_mesh_num_elements(m); e++)
+        V += sprout_mesh_element_volume(m, e);
+    CHECK(fabs(V - 3 * 2 * 0.25) < 1e-14);
+    sprout_shape sh;
+    CHECK_OK(ctx, sprout_mesh_shape(ctx, m, &sh));
+    CHECK(fabs(sh.volume - 1.5) < 1e-14 && fabs(sh.area - 2 * (6 + 0.25 * 5)) < 1e-13);
+    CHECK(fabs(sh.extent[0] - 3) < 1e-15 && fabs(sh.extent[2] - 0.25) < 1e-15);
+    sprout_mesh_destroy(&m);
+    int n = 5;
+    double R = 1.5, T = 0.2;
+    CHECK_OK(ctx, sprout_mesh_disc(ctx, R, T, n, &m));
+    int nv = sprout_mesh_num_vertices(m), ne = sprout_mesh_num_elements(m);
+    CHECK(nv == 2 * (1 + 3 * n * (n + 1)) && ne == 6 * n * n);
+    V = 0;
+    double qmin = 1;
+    for (int e = 0; e < ne; e++) {
+        V += sprout_mesh_element_volume(m, e);
+        qmin = fmin(qmin, sprout_mesh_element_quality(m, e));
+    }
+    double Vx = 0.5 * 6 * n * R * R * sin(2 * M_PI / (6 * n)) * T;
+    printf("disc resolution %d: %d prisms, volume %.15g (6n-gon x thickness %.15g), min quality "
+           "%.3f\n", n, ne, V, Vx, qmin);
+    CHECK(fabs(V - Vx) < 1e-13);
+    CHECK(qmin > 0.5);
+    CHECK(sprout_mesh_disc(ctx, R, T, 0, &p) == SPROUT_EINVAL && p == NULL);
+    CHECK(sprout_mesh_disc(ctx, R, -T, 2, &p) == SPROUT_EINVAL);
+    CHECK(sprout_mesh_sheet(ctx, 1, 1, 0.1, 0, 1, &p) == SPROUT_EINVAL);
+    /* the perturbation */
+    double amp = 0.01;
+    CHECK_OK(ctx, sprout_mesh_perturb(ctx, m, amp, 0, &p));
+    CHECK_OK(ctx, sprout_mesh_perturb(ctx, m, amp, 0, &p2));
+    const double *x = sprout_mesh_positions(m), *y = sprout_mesh_positions(p);
+    CHECK(memcmp(y, sprout_mesh_positions(p2), 3 * (size_t)nv * sizeof *y) == 0);
+    double first = amp * (2 * ((double)(0xe220a8397b1dcdafULL >> 11) * 0x1p-53) - 1);
+    CHECK(y[0] - x[0] == first);
+    double dmax = 0;
+    for (int i = 0; i < 3 * nv; i++)
+        dmax = fmax(dmax, fabs(y[i] - x[i]));
+    CHECK(dmax <= amp && dmax > 0.9 * amp);
+    CHECK(memcmp(sprout_mesh_elements(p), sprout_mesh_elements(m), 6 * (size_t)ne * sizeof(int)) == 0);
+    sprout_mesh_destroy(&p2);
+    CHECK_OK(ctx, sprout_mesh_perturb(ctx, m, amp, 1, &p2));
+    CHECK(memcmp(y, sprout_mesh_positions(p2), 3 * (size_t)nv * sizeof *y) != 0);
+    sprout_mesh_destroy(&p2);
+    /* an amplitude beyond the thickness inverts a prism: refused */
+    CHECK(sprout_mesh_perturb(ctx, m, 2 * T, 7, &p2) == SPROUT_EMESH && p2 == NULL);
+    CHECK(strstr(sprout_errmsg(ctx), "perturb (amplitude") != NULL);
+    CHECK(sprout_mesh_perturb(ctx, m, -1, 7, &p2) == SPROUT_EINVAL);
+    /* uniform growth of the perturbed disc: a similarity */
+    set_field(p, "KPAR", 0.5, NULL);
+    set_field(p, "KPAR2", 0.5, NULL);
+    set_field(p, "KPER", 0.5, NULL);
+    CHECK_OK(ctx, sprout_option_set(ctx, "growth_mode", "exponential"));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", 0.2));
+    CHECK_OK(ctx, sprout_mesh_shape(ctx, p, &sh));
+    double c0[3] = {sh.centroid[0], sh.centroid[1], sh.centroid[2]}, err = 0;
+    for (int s = 0; s < 3; s++)
+        CHECK_OK(ctx, sprout_step(ctx, p, NULL, NULL));
+    const double *xp = sprout_mesh_positions(p), *x0 = sprout_mesh_initial_positions(p);
+    double sc = exp(0.5 * 0.6);
+    for (int i = 0; i < nv; i++)
+        for (int j = 0; j < 3; j++)
+            err = fmax(err, fabs(xp[3 * i + j] - c0[j] - sc * (x0[3 * i + j] - c0[j])) / sc);
+    printf("perturbed disc, uniform growth: max |x - s x0| / s = %.3e\n", err);
+    CHECK(err < 1e-9);
+    sprout_mesh_destroy(&p);
+    sprout_mesh_destroy(&m);
+    /* extrusion of a bent surface: two triangles folded along their edge */
+    double X[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0.3};
+    int TRI[6] = {0, 1, 2, 1, 3, 2};
+    CHECK_OK(ctx, sprout_mesh_extrude(ctx, 4, X, 2, TRI, 0.1, &m));
+    CHECK(sprout_mesh_num_vertices(m) == 8 && sprout_mesh_num_elements(m) == 2);
+    const double *xe = sprout_mesh_positions(m);
+    for (int i = 0; i < 4; i++) {
+        double d = 0;
+        for (int k = 0; k < 3; k++)
+            d += (xe[3 * (4 + i) + k] - xe[3 * i + k]) * (xe[3 * (4 + i) + k] - xe[3 * i + k]);
+        CHECK(fabs(sqrt(d) - 0.1) < 1e-15);
+    }
+    sprout_mesh_destroy(&m);
+    int BAD[6] = {0, 1, 2, 1, 3, 7};
+    CHECK(sprout_mesh_extrude(ctx, 4, X, 2, BAD, 0.1, &m) == SPROUT_EMESH);
+    /* triangles turned inconsistently: the shared edge's prisms overlap */
+    int FLIP[6] = {0, 1, 2, 1, 2, 3};
+    CHECK(sprout_mesh_extrude(ctx, 4, X, 2, FLIP, 0.1, &m) != SPROUT_OK);
+}
+
 int main(void)
 {
     sprout_ctx *ctx;
@@ -440,6 +539,7 @@ int main(void)
     no_rigid_motion(ctx);
     diffusion(ctx);
     refusals(ctx);
+    generators(ctx);
     sprout_ctx_destroy(&ctx);
     CHECK_DONE();
 }
