@@ -289,6 +289,63 @@ static int l_cube(lua_State *L)
     return 1;
 }
 
+/* A generated prism sheet g into lm, perturbed when the table asks (keys
+ * perturb = amplitude, seed = a non-negative integer); g is consumed. */
+static int finish_sheet(lua_State *L, sprout_ctx *ctx, lmesh *lm, sprout_mesh *g, double amp,
+                        lua_Integer seed)
+{
+    if (amp == 0) {
+        lm->m = g;
+        return 1;
+    }
+    int rc = sprout_mesh_perturb(ctx, g, amp, (unsigned long long)seed, &lm->m);
+    sprout_mesh_destroy(&g);
+    if (rc)
+        return raise_ctx(L, ctx);
+    return 1;
+}
+
+static lua_Integer opt_seed(lua_State *L, int t)
+{
+    lua_getfield(L, t, "seed");
+    lua_Integer v = luaL_optinteger(L, -1, 0);
+    lua_pop(L, 1);
+    if (v < 0)
+        luaL_error(L, "'seed' = %I must be >= 0", v);
+    return v;
+}
+
+static int l_disc(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    double r = opt_number(L, 1, "radius", 1.0), t = opt_number(L, 1, "thickness", 0.1);
+    int res = opt_int(L, 1, "resolution", 8, INT_MIN, INT_MAX);
+    double amp = opt_number(L, 1, "perturb", 0);
+    lua_Integer seed = opt_seed(L, 1);
+    sprout_ctx *ctx = get_ctx(L);
+    lmesh *lm = push_mesh(L);
+    sprout_mesh *g;
+    if (sprout_mesh_disc(ctx, r, t, res, &g))
+        return raise_ctx(L, ctx);
+    return finish_sheet(L, ctx, lm, g, amp, seed);
+}
+
+static int l_sheet(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    double lx = opt_number(L, 1, "lx", 1.0), ly = opt_number(L, 1, "ly", 1.0);
+    double t = opt_number(L, 1, "thickness", 0.1);
+    int nx = opt_int(L, 1, "nx", 8, INT_MIN, INT_MAX), ny = opt_int(L, 1, "ny", 8, INT_MIN, INT_MAX);
+    double amp = opt_number(L, 1, "perturb", 0);
+    lua_Integer seed = opt_seed(L, 1);
+    sprout_ctx *ctx = get_ctx(L);
+    lmesh *lm = push_mesh(L);
+    sprout_mesh *g;
+    if (sprout_mesh_sheet(ctx, lx, ly, t, nx, ny, &g))
+        return raise_ctx(L, ctx);
+    return finish_sheet(L, ctx, lm, g, amp, seed);
+}
+
 static void read_triple(lua_State *L, int t, const char *key, double out[3], double def)
 {
     lua_getfield(L, t, key);
@@ -1794,6 +1851,8 @@ static const luaL_Reg view_methods[] = {{"fill", view_fill}, {"name", view_name}
 static const luaL_Reg sandboxable_fns[] = {
     {"sphere", l_sphere},
     {"cube", l_cube},
+    {"disc", l_disc},
+    {"sheet", l_sheet},
     {"box", l_box},
     {"load_msh", l_load_msh},
     {"mesh_from_arrays", l_from_arrays},
