@@ -189,7 +189,8 @@ int sprout_mesh_perturb(sprout_ctx *ctx, const sprout_mesh *m, double amplitude,
  * [0, nv): SPROUT_EMESH, naming the element. */
 int sprout_mesh_from_arrays(sprout_ctx *ctx, int type, int nv, const double *xyz,
                             int ne, const int *conn, sprout_mesh **out);
-/* Gmsh .msh, ASCII format 2.2 or 4.1, tetrahedra; physical groups (of any
+/* Gmsh .msh, ASCII format 2.2 or 4.1, tetrahedra (element type 4) or prisms
+ * (type 6; a file with both is refused); physical groups (of any
  * dimension) become named vertex sets: the vertices of the group's
  * elements. Physical groups of dimension 3 also become named element sets:
  * the group's tetrahedra (0-based element indices, sorted). Tetrahedra
@@ -400,7 +401,8 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed);
 int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path);
 /* Write the mesh (current positions; named vertex sets as physical groups
  * of points, named element sets as volume physical groups) as Gmsh ASCII
- * 2.2, atomically; sprout_mesh_read_msh reads it back. A tetrahedron in
+ * 2.2 (tetrahedra as element type 4, prisms as type 6), atomically;
+ * sprout_mesh_read_msh reads it back. An element in
  * several element sets is written once per set (each copy carrying one
  * physical tag), which the reader merges back into one element. */
 int sprout_write_msh(sprout_ctx *ctx, const sprout_mesh *m, const char *path);

@@ -1,9 +1,10 @@
 /*
  * gmsh.c: read Gmsh .msh files, ASCII format 2.2 or 4.1.
  *
- * Tetrahedra (element type 4) become the mesh; every other element type is
- * read only for its physical-group membership. Only the nodes used by
- * tetrahedra are kept, renumbered 0.. in increasing order of their Gmsh tag.
+ * Tetrahedra (element type 4), or prisms (type 6, Gmsh's node order: the
+ * bottom triangle, then the node above each), become the mesh (a file
+ * holding both is refused); every other element type is read only for its
+ * physical-group membership. Only the nodes used by those elements are kept, renumbered 0.. in increasing order of their Gmsh tag.
  * Every physical group (of any dimension) becomes a named vertex set holding
  * the (kept) vertices of its elements, sorted and unique; the name is the one
  * from $PhysicalNames or "physical_<tag>". Groups that end up with the same
@@ -32,6 +33,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "element.h"
 #include "internal.h"
 
 /* ------------------------------------------------------------ element types */
@@ -105,7 +107,8 @@ typedef struct {
 
     /* tetrahedra, node ids are positions in ntag */
     int nt, capt, captl, captt;
-    int *tconn;       /* 4*nt */
+    int npe;          /* 4 (tetrahedra) or 6 (prisms): the first volume element's */
+    int *tconn;       /* npe*nt */
     long *tline;      /* nt line numbers */
     long long *ttag;  /* nt element tags */
     long n_other3d, n_tet10;
@@ -725,18 +728,25 @@ static int add_element(parser *P, long long etag, long type, int dim, const long
         return sp_error(P->ctx, SPROUT_EPARSE, "%s:%ld: element tag %lld has no nodes",
                         P->path, P->line, etag);
     int tet = -1;
-    if (type == 4) {
-        if (P->nt == INT_MAX / 4)
-            return sp_error(P->ctx, SPROUT_EPARSE, "%s:%ld: too many tetrahedra", P->path,
+    if (type == 4 || type == 6) {
+        if (P->npe && P->npe != type)
+            return sp_error(P->ctx, SPROUT_EMESH,
+                            "%s:%ld: element tag %lld is a %s, but the file's first volume "
+                            "element was a %s: sprout meshes are all tetrahedra or all prisms",
+                            P->path, P->line, etag, type == 4 ? "tetrahedron" : "prism",
+                            P->npe == 4 ? "tetrahedron" : "prism");
+        P->npe = (int)type;
+        if (P->nt == INT_MAX / 6)
+            return sp_error(P->ctx, SPROUT_EPARSE, "%s:%ld: too many volume elements", P->path,
                             P->line);
-        rc = grow(P, &P->tconn, &P->capt, 4 * (P->nt + 1), sizeof(int));
+        rc = grow(P, &P->tconn, &P->capt, P->npe * (P->nt + 1), sizeof(int));
         if (!rc)
             rc = grow(P, &P->tline, &P->captl, P->nt + 1, sizeof(long));
         if (!rc)
             rc = grow(P, &P->ttag, &P->captt, P->nt + 1, sizeof(long long));
         if (rc)
             return rc;
-        memcpy(P->tconn + 4 * P->nt, ids, 4 * sizeof(int));
+        memcpy(P->tconn + P->npe * P->nt, ids, (size_t)P->npe * sizeof(int));
         P->tline[P->nt] = P->line;
         P->ttag[P->nt] = etag;
         tet = P->nt++;
@@ -931,13 +941,14 @@ static int cmp_group(const void *a, const void *b)
     return (x->tag > y->tag) - (x->tag < y->tag);
 }
 
-/* A tetrahedron's sorted nodes and its index in tconn, to find repeats. */
-typedef struct { int k[4], i; } tetkey;
+/* An element's sorted nodes (-1 after a tetrahedron's four) and its index
+ * in tconn, to find repeats. */
+typedef struct { int k[6], i; } tetkey;
 
 static int cmp_tetkey(const void *a, const void *b)
 {
     const tetkey *x = a, *y = b;
-    for (int j = 0; j < 4; j++)
+    for (int j = 0; j < 6; j++)
         if (x->k[j] != y->k[j])
             return x->k[j] < y->k[j] ? -1 : 1;
     return (x->i > y->i) - (x->i < y->i);
@@ -952,9 +963,10 @@ static int merge_repeated_tets(parser *P, int *uniq, int *ne)
     if (!key)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
     for (int i = 0; i < P->nt; i++) {
-        int *k = key[i].k;
-        memcpy(k, P->tconn + 4 * i, 4 * sizeof(int));
-        for (int a = 1; a < 4; a++) /* insertion sort of 4 */
+        int *k = key[i].k, npe = P->npe;
+        k[4] = k[5] = -1;
+        memcpy(k, P->tconn + npe * i, (size_t)npe * sizeof(int));
+        for (int a = 1; a < npe; a++) /* insertion sort of 4 or 6 */
             for (int b = a; b > 0 && k[b - 1] > k[b]; b--) {
                 int t = k[b];
                 k[b] = k[b - 1];
@@ -1161,7 +1173,8 @@ static int build(parser *P, sprout_mesh **out)
                           "tetrahedra (type 11): export a first-order mesh", P->path,
                           P->n_tet10);
         else
-            rc = sp_error(P->ctx, SPROUT_EMESH, "%s: no tetrahedra (element type 4)%s",
+            rc = sp_error(P->ctx, SPROUT_EMESH,
+                          "%s: no tetrahedra (element type 4) or prisms (type 6)%s",
                           P->path, P->n_other3d ? "; other volume elements are not supported" : "");
         goto done;
     }
@@ -1174,7 +1187,8 @@ static int build(parser *P, sprout_mesh **out)
         goto nomem;
     for (int i = 0; i < P->nn; i++)
         newid[i] = -1;
-    for (int i = 0; i < 4 * P->nt; i++)
+    const int npe = P->npe, type = npe == 6 ? SPROUT_P6 : SPROUT_T4;
+    for (int i = 0; i < npe * P->nt; i++)
         newid[P->tconn[i]] = 0;
     for (int i = 0; i < P->nn; i++)
         if (newid[i] == 0)
@@ -1182,11 +1196,17 @@ static int build(parser *P, sprout_mesh **out)
 
     /* check every tetrahedron here, so the message can name the line */
     for (int e = 0; e < P->nt; e++) {
-        const int *t = P->tconn + 4 * e;
-        double vol = sp_tet_volume(P->nx + 3 * t[0], P->nx + 3 * t[1], P->nx + 3 * t[2],
-                                   P->nx + 3 * t[3]);
+        const int *t = P->tconn + npe * e;
+        double vol = sp_element_volume_of(type, P->nx, t);
         if (vol > 0)
             continue;
+        if (type == SPROUT_P6) {
+            rc = sp_error(P->ctx, SPROUT_EMESH,
+                          "%s:%ld: prism %d (element tag %lld) is inverted or degenerate (its "
+                          "Jacobian determinant is %g <= 0 at a node or quadrature point)",
+                          P->path, P->tline[e], e, P->ttag[e], vol);
+            goto done;
+        }
         if (vol < 0)
             rc = sp_error(P->ctx, SPROUT_EMESH,
                           "%s:%ld: tetrahedron %d (element tag %lld) has negative volume %g "
@@ -1206,7 +1226,7 @@ static int build(parser *P, sprout_mesh **out)
     if (rc)
         goto done;
     x = malloc((size_t)nv * 3 * sizeof(double));
-    conn = malloc((size_t)ne * 4 * sizeof(int));
+    conn = malloc((size_t)ne * npe * sizeof(int));
     listing = malloc((size_t)ne * sizeof(int));
     if (!x || !conn || !listing)
         goto nomem;
@@ -1216,19 +1236,19 @@ static int build(parser *P, sprout_mesh **out)
     for (int e = 0, u = 0; e < P->nt; e++) {
         if (uniq[e] != u)
             continue; /* a repeated listing of an earlier element */
-        for (int k = 0; k < 4; k++)
-            conn[4 * u + k] = newid[P->tconn[4 * e + k]];
+        for (int k = 0; k < npe; k++)
+            conn[npe * u + k] = newid[P->tconn[npe * e + k]];
         listing[u++] = e;
     }
     /* validated here too (sp_mesh_create does it again), so the message can
      * name lines and tags */
     sp_mesh_fault fault;
-    rc = sp_mesh_validate(P->ctx, SPROUT_T4, nv, x, ne, conn, &fault);
+    rc = sp_mesh_validate(P->ctx, type, nv, x, ne, conn, &fault);
     if (rc) {
         report_fault(P, &fault, listing, newid);
         goto done;
     }
-    rc = sp_mesh_create(P->ctx, SPROUT_T4, nv, x, ne, conn, &m);
+    rc = sp_mesh_create(P->ctx, type, nv, x, ne, conn, &m);
     x = NULL;
     conn = NULL; /* owned (or freed) by sp_mesh_create */
     if (rc) {
@@ -1361,7 +1381,8 @@ done:
 /* ------------------------------------------------------------- writing */
 
 /* Gmsh ASCII 2.2 with the current positions (17 significant digits, so
- * the file reads back exactly), tetrahedra as element type 4, each named
+ * the file reads back exactly), tetrahedra as element type 4 (prisms as
+ * type 6), each named
  * vertex set as a physical group of points (type 15, dimension 0, tags 2..)
  * and each named element set as a physical group of dimension 3 (tags 1..)
  * on its tetrahedra. Format 2.2 gives an element one physical tag, so a
@@ -1378,8 +1399,7 @@ int sprout_write_msh(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
     SP_CHECK_CTX(ctx);
     SP_CHECK_PTR(ctx, m);
     SP_CHECK_PTR(ctx, path);
-    if (m->type != SPROUT_T4)
-        return sp_error(ctx, SPROUT_EINVAL, "%s: only tetrahedral meshes can be written as .msh", path);
+    const int npe = m->type, gtype = npe == SPROUT_P6 ? 6 : 4;
     char tmp[4096];
     if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
         return sp_error(ctx, SPROUT_EINVAL, "%s: path too long", path);
@@ -1420,18 +1440,23 @@ int sprout_write_msh(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
     long tag = 1;
     memset(cur, 0, (size_t)m->nesets * sizeof *cur);
     for (int e = 0; e < m->ne; e++) {
-        const int *c = &m->conn[4 * e];
+        const int *c = &m->conn[(size_t)npe * e];
         int k = 0;
-        for (int s = 0; s < m->nesets; s++)
-            if (cur[s] < m->esets[s].n && m->esets[s].verts[cur[s]] == e) {
+        for (int s = 0; s <= m->nesets; s++) {
+            if (s < m->nesets) {
+                if (!(cur[s] < m->esets[s].n && m->esets[s].verts[cur[s]] == e))
+                    continue;
                 cur[s]++;
                 k++;
-                fprintf(f, "%ld 4 2 %d 1 %d %d %d %d\n", tag++, s + 1, c[0] + 1, c[1] + 1,
-                        c[2] + 1, c[3] + 1);
+            } else if (k) {
+                break;
             }
-        if (k == 0) /* in no element set: physical tag 0 */
-            fprintf(f, "%ld 4 2 0 1 %d %d %d %d\n", tag++, c[0] + 1, c[1] + 1, c[2] + 1,
-                    c[3] + 1);
+            /* in no element set: physical tag 0 */
+            fprintf(f, "%ld %d 2 %d 1", tag++, gtype, s < m->nesets ? s + 1 : 0);
+            for (int a = 0; a < npe; a++)
+                fprintf(f, " %d", c[a] + 1);
+            fputc('\n', f);
+        }
     }
     for (int s = 0; s < m->nsets; s++)
         for (int k = 0; k < m->sets[s].n; k++, tag++)

@@ -525,6 +525,114 @@ static void generators(sprout_ctx *ctx)
     CHECK(sprout_mesh_extrude(ctx, 4, X, 2, FLIP, 0.1, &m) != SPROUT_OK);
 }
 
+/* The .vtu: VTK_WEDGE (13) cells, each listed as VTK orders a wedge (the
+ * normal of (0, 1, 2) by the right-hand rule points away from (3, 4, 5):
+ * the opposite of sprout's own turn), the same two triangles. */
+static void vtu_wedges(sprout_ctx *ctx)
+{
+    sprout_mesh *m0, *m;
+    CHECK_OK(ctx, sprout_mesh_disc(ctx, 1, 0.1, 3, &m0));
+    CHECK_OK(ctx, sprout_mesh_perturb(ctx, m0, 0.02, 5, &m));
+    sprout_mesh_destroy(&m0);
+    const char *path = "test_p6_disc.vtu";
+    CHECK_OK(ctx, sprout_option_set(ctx, "output_format", "ascii"));
+    CHECK_OK(ctx, sprout_write_vtu(ctx, m, path));
+    CHECK_OK(ctx, sprout_option_set(ctx, "output_format", "binary"));
+    FILE *f = fopen(path, "rb");
+    CHECK(f != NULL);
+    static char buf[1 << 20];
+    size_t len = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+    if (f)
+        fclose(f);
+    buf[len] = 0;
+    int ne = sprout_mesh_num_elements(m), bad = 0, nread = 0;
+    const int *c = sprout_mesh_elements(m);
+    const double *x = sprout_mesh_positions(m);
+    char *pc = strstr(buf, "Name=\"connectivity\""), *pt = strstr(buf, "Name=\"types\"");
+    CHECK(pc && pt);
+    if (pc && pt) {
+        pc = strchr(pc, '>') + 1;
+        pt = strchr(pt, '>') + 1;
+        for (int e = 0; e < ne; e++) {
+            long w[6];
+            for (int k = 0; k < 6; k++)
+                w[k] = strtol(pc, &pc, 10);
+            long type = strtol(pt, &pt, 10);
+            nread++;
+            bad += type != 13;
+            /* the same bottom and top vertex pairs, the turn reversed */
+            const int *ce = &c[6 * e];
+            int same = w[0] == ce[0] && w[1] == ce[2] && w[2] == ce[1] && w[3] == ce[3] &&
+                       w[4] == ce[5] && w[5] == ce[4];
+            double u[3], v[3], d[3];
+            for (int k = 0; k < 3; k++) {
+                u[k] = x[3 * w[1] + k] - x[3 * w[0] + k];
+                v[k] = x[3 * w[2] + k] - x[3 * w[0] + k];
+                d[k] = (x[3 * w[3] + k] + x[3 * w[4] + k] + x[3 * w[5] + k] - x[3 * w[0] + k] -
+                        x[3 * w[1] + k] - x[3 * w[2] + k]) / 3;
+            }
+            double nd = (u[1] * v[2] - u[2] * v[1]) * d[0] + (u[2] * v[0] - u[0] * v[2]) * d[1] +
+                        (u[0] * v[1] - u[1] * v[0]) * d[2];
+            bad += !same || !(nd < 0);
+        }
+    }
+    printf("vtu: %d wedges read back, %d not in VTK's order\n", nread, bad);
+    CHECK(nread == ne && bad == 0);
+    /* the .vtu reader takes tetrahedra only: refused, not misread */
+    sprout_mesh *r = NULL;
+    CHECK(sprout_read_vtu(ctx, path, &r) != SPROUT_OK && r == NULL);
+    remove(path);
+    sprout_mesh_destroy(&m);
+}
+
+/* .msh: prisms written as Gmsh element type 6 and read back exactly
+ * (positions to the bit, elements, sets); a file mixing tetrahedra and
+ * prisms is refused. */
+static void msh_prisms(sprout_ctx *ctx)
+{
+    sprout_mesh *m0, *m, *r = NULL;
+    CHECK_OK(ctx, sprout_mesh_sheet(ctx, 2, 1, 0.2, 4, 2, &m0));
+    CHECK_OK(ctx, sprout_mesh_perturb(ctx, m0, 0.01, 9, &m));
+    sprout_mesh_destroy(&m0);
+    const char *path = "test_p6_sheet.msh";
+    CHECK_OK(ctx, sprout_write_msh(ctx, m, path));
+    CHECK_OK(ctx, sprout_mesh_read_msh(ctx, path, &r));
+    int nv = sprout_mesh_num_vertices(m), ne = sprout_mesh_num_elements(m);
+    CHECK(sprout_mesh_type(r) == SPROUT_P6);
+    CHECK(sprout_mesh_num_vertices(r) == nv && sprout_mesh_num_elements(r) == ne);
+    CHECK(memcmp(sprout_mesh_positions(r), sprout_mesh_positions(m), 3 * (size_t)nv * sizeof(double)) == 0);
+    CHECK(memcmp(sprout_mesh_elements(r), sprout_mesh_elements(m), 6 * (size_t)ne * sizeof(int)) == 0);
+    sprout_mesh_destroy(&r);
+    FILE *f = fopen(path, "rb");
+    static char buf[1 << 16];
+    size_t len = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+    if (f)
+        fclose(f);
+    buf[len] = 0;
+    CHECK(strstr(buf, " 6 2 0 1 ") != NULL);
+    /* one tetrahedron more: mixed */
+    char *end = strstr(buf, "$EndElements");
+    CHECK(end != NULL);
+    if (end) {
+        char *cnt = strstr(buf, "$Elements\n") + strlen("$Elements\n");
+        long nel = strtol(cnt, NULL, 10);
+        char head[64];
+        snprintf(head, sizeof head, "$Elements\n%ld\n", nel + 1);
+        char *body = strchr(cnt, '\n') + 1;
+        f = fopen(path, "wb");
+        fwrite(buf, 1, (size_t)(cnt - buf) - strlen("$Elements\n"), f);
+        fputs(head, f);
+        fwrite(body, 1, (size_t)(end - body), f);
+        fprintf(f, "%ld 4 2 0 1 1 2 6 16\n$EndElements\n", nel + 1);
+        fclose(f);
+        CHECK(sprout_mesh_read_msh(ctx, path, &r) == SPROUT_EMESH && r == NULL);
+        printf("mixed .msh: %s\n", sprout_errmsg(ctx));
+        CHECK(strstr(sprout_errmsg(ctx), "all tetrahedra or all prisms") != NULL);
+    }
+    remove(path);
+    sprout_mesh_destroy(&m);
+}
+
 int main(void)
 {
     sprout_ctx *ctx;
@@ -540,6 +648,8 @@ int main(void)
     diffusion(ctx);
     refusals(ctx);
     generators(ctx);
+    vtu_wedges(ctx);
+    msh_prisms(ctx);
     sprout_ctx_destroy(&ctx);
     CHECK_DONE();
 }
