@@ -633,6 +633,111 @@ static void msh_prisms(sprout_ctx *ctx)
     sprout_mesh_destroy(&m);
 }
 
+/* max over vertices of |d - (t + w x (x - c))| for the least-squares rigid
+ * motion (t, w) fitted to d (6 x 6 normal equations, Gauss with pivoting) */
+static double minus_rigid_max(int nv, const double *x, const double *d)
+{
+    double c[3] = {0, 0, 0}, A[6][7] = {{0}};
+    for (int i = 0; i < nv; i++)
+        for (int k = 0; k < 3; k++)
+            c[k] += x[3 * i + k] / nv;
+    for (int i = 0; i < nv; i++) {
+        double r[3] = {x[3 * i] - c[0], x[3 * i + 1] - c[1], x[3 * i + 2] - c[2]};
+        /* rows of the 3 x 6 map (t, w) -> t + w x r */
+        double B[3][6] = {{1, 0, 0, 0, r[2], -r[1]}, {0, 1, 0, -r[2], 0, r[0]},
+                          {0, 0, 1, r[1], -r[0], 0}};
+        for (int a = 0; a < 6; a++) {
+            for (int b = 0; b < 6; b++)
+                for (int k = 0; k < 3; k++)
+                    A[a][b] += B[k][a] * B[k][b];
+            for (int k = 0; k < 3; k++)
+                A[a][6] += B[k][a] * d[3 * i + k];
+        }
+    }
+    for (int col = 0; col < 6; col++) {
+        int piv = col;
+        for (int r = col + 1; r < 6; r++)
+            if (fabs(A[r][col]) > fabs(A[piv][col]))
+                piv = r;
+        for (int k = 0; k < 7; k++) {
+            double t = A[col][k];
+            A[col][k] = A[piv][k];
+            A[piv][k] = t;
+        }
+        for (int r = 0; r < 6; r++)
+            if (r != col) {
+                double f = A[r][col] / A[col][col];
+                for (int k = 0; k < 7; k++)
+                    A[r][k] -= f * A[col][k];
+            }
+    }
+    double p[6], err = 0;
+    for (int a = 0; a < 6; a++)
+        p[a] = A[a][6] / A[a][a];
+    for (int i = 0; i < nv; i++) {
+        double r[3] = {x[3 * i] - c[0], x[3 * i + 1] - c[1], x[3 * i + 2] - c[2]};
+        double rig[3] = {p[0] + p[4] * r[2] - p[5] * r[1], p[1] + p[5] * r[0] - p[3] * r[2],
+                         p[2] + p[3] * r[1] - p[4] * r[0]};
+        for (int k = 0; k < 3; k++)
+            err = fmax(err, fabs(d[3 * i + k] - rig[k]));
+    }
+    return err;
+}
+
+/* Convergence: isotropic growth at rate g = a + b x is compatible (a
+ * linear conformal factor), so the exact displacement rate of a free body
+ * of any shape is, up to a rigid motion, the infinitesimal conformal map
+ *   u = (a x + b (x^2 - y^2 - z^2)/2, b x y, b x z),
+ * quadratic, which the prisms approximate with error O(h^2) at the nodes. Sheets of
+ * n x n/2 cells and thickness 2/n (the aspect ratio of the prisms fixed). */
+static void convergence(sprout_ctx *ctx)
+{
+    double a = 0.5, b = 1.0, dt = 1e-3, prev = 0, order = 0;
+    CHECK_OK(ctx, sprout_option_set(ctx, "growth_mode", "linear"));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", dt));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-12));
+    for (int n = 4; n <= 64; n *= 2) {
+        sprout_mesh *m;
+        CHECK_OK(ctx, sprout_mesh_sheet(ctx, 2, 1, 2.0 / n, n, n / 2, &m));
+        int nv = sprout_mesh_num_vertices(m);
+        const double *x0 = sprout_mesh_initial_positions(m);
+        const char *K[3] = {"KPAR", "KPAR2", "KPER"};
+        for (int k = 0; k < 3; k++) {
+            double *v = sprout_field_write(m, sprout_field_find(m, K[k]));
+            for (int i = 0; i < nv; i++)
+                v[i] = a + b * x0[3 * i];
+        }
+        CHECK_OK(ctx, sprout_step(ctx, m, NULL, NULL));
+        const double *u = sprout_mesh_output(m, SPROUT_OUT_DISPLACEMENT_RATE);
+        double *d = malloc(3 * (size_t)nv * sizeof *d), umax = 0;
+        for (int i = 0; i < nv; i++) {
+            const double *p = &x0[3 * i];
+            double ue[3] = {a * p[0] + 0.5 * b * (p[0] * p[0] - p[1] * p[1] - p[2] * p[2]),
+                            a * p[1] + b * p[0] * p[1], a * p[2] + b * p[0] * p[2]};
+            for (int k = 0; k < 3; k++) {
+                d[3 * i + k] = u[3 * i + k] - ue[k];
+                umax = fmax(umax, fabs(ue[k]));
+            }
+        }
+        double err = minus_rigid_max(nv, x0, d) / umax;
+        if (prev > 0)
+            order = log2(prev / err);
+        printf("convergence: %2d x %2d cells, thickness %.4f: max |u - u_exact| / max |u| = "
+               "%.3e%s", n, n / 2, 2.0 / n, err, prev > 0 ? "" : "\n");
+        if (prev > 0)
+            printf(", order %.2f\n", order);
+        prev = err;
+        free(d);
+        sprout_mesh_destroy(&m);
+    }
+    /* measured: orders 1.26, 1.44, 1.58, 1.67 (1.73 at 128 x 64), the
+     * error falling 62x from 4 x 2 to 64 x 32: second order approached
+     * from below */
+    CHECK_MSG(order > 1.6, "observed order %.2f", order);
+    CHECK(prev < 2e-3);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-8));
+}
+
 int main(void)
 {
     sprout_ctx *ctx;
@@ -650,6 +755,7 @@ int main(void)
     generators(ctx);
     vtu_wedges(ctx);
     msh_prisms(ctx);
+    convergence(ctx);
     sprout_ctx_destroy(&ctx);
     CHECK_DONE();
 }
