@@ -633,6 +633,51 @@ static void msh_prisms(sprout_ctx *ctx)
     sprout_mesh_destroy(&m);
 }
 
+/* The solver paths (fresh Cholesky, CG on a stale Cholesky factor, CG on
+ * AMG) on prisms: non-uniform growth over several steps, the same
+ * positions to the solve tolerance. */
+static void solver_paths(sprout_ctx *ctx)
+{
+    const char *solver[3] = {"direct", "stale", "stale"};
+    const char *pc[3] = {"cholesky", "cholesky", "amg"};
+    double *ref = NULL, worst = 0;
+    size_t n = 0;
+    CHECK_OK(ctx, sprout_option_set(ctx, "growth_mode", "exponential"));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "dt", 0.05));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-12));
+    for (int p = 0; p < 3; p++) {
+        CHECK_OK(ctx, sprout_option_set(ctx, "solver", solver[p]));
+        CHECK_OK(ctx, sprout_option_set(ctx, "preconditioner", pc[p]));
+        sprout_mesh *m0, *m;
+        CHECK_OK(ctx, sprout_mesh_disc(ctx, 1, 0.1, 6, &m0));
+        CHECK_OK(ctx, sprout_mesh_perturb(ctx, m0, 0.01, 3, &m));
+        sprout_mesh_destroy(&m0);
+        int nv = sprout_mesh_num_vertices(m);
+        const double *x0 = sprout_mesh_initial_positions(m);
+        double *v = sprout_field_write(m, sprout_field_find(m, "KPAR"));
+        for (int i = 0; i < nv; i++)
+            v[i] = 0.5 + x0[3 * i] + 3 * x0[3 * i + 2];
+        for (int s = 0; s < 4; s++)
+            CHECK_OK(ctx, sprout_step(ctx, m, NULL, NULL));
+        n = 3 * (size_t)nv;
+        const double *x = sprout_mesh_positions(m);
+        if (!ref) {
+            ref = malloc(n * sizeof *ref);
+            memcpy(ref, x, n * sizeof *ref);
+        } else {
+            for (size_t i = 0; i < n; i++)
+                worst = fmax(worst, fabs(x[i] - ref[i]));
+        }
+        sprout_mesh_destroy(&m);
+    }
+    printf("P6 solver paths (direct, stale Cholesky, AMG): max position difference %.3e\n", worst);
+    CHECK(worst < 1e-9);
+    free(ref);
+    CHECK_OK(ctx, sprout_option_set(ctx, "solver", "stale"));
+    CHECK_OK(ctx, sprout_option_set(ctx, "preconditioner", "auto"));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "tolerance", 1e-8));
+}
+
 /* max over vertices of |d - (t + w x (x - c))| for the least-squares rigid
  * motion (t, w) fitted to d (6 x 6 normal equations, Gauss with pivoting) */
 static double minus_rigid_max(int nv, const double *x, const double *d)
@@ -756,6 +801,7 @@ int main(void)
     vtu_wedges(ctx);
     msh_prisms(ctx);
     convergence(ctx);
+    solver_paths(ctx);
     sprout_ctx_destroy(&ctx);
     CHECK_DONE();
 }
