@@ -233,7 +233,7 @@ double sprout_mesh_element_volume(const sprout_mesh *m, int e);
  * Jacobian over its corners); NULL m or e outside [0, ne): NaN. */
 double sprout_mesh_element_quality(const sprout_mesh *m, int e);
 /* Minimum and maximum dihedral angle over all tetrahedra, in degrees, into
- * the non-NULL pointers; NULL m: both NaN. */
+ * the non-NULL pointers; NULL m or a prism mesh: both NaN. */
 void sprout_mesh_dihedral_range(const sprout_mesh *m, double *min_deg, double *max_deg);
 
 /* Named vertex sets (from physical groups of an imported mesh). NULL m: 0. */

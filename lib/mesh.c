@@ -700,7 +700,8 @@ void sprout_mesh_dihedral_range(const sprout_mesh *m, double *min_deg, double *m
             *max_deg = NAN;
         return;
     }
-    double lo = 180, hi = 0;
+    /* a prism mesh has no tetrahedra to measure */
+    double lo = m->type == SPROUT_T4 ? 180 : NAN, hi = m->type == SPROUT_T4 ? 0 : NAN;
     for (int e = 0; m->type == SPROUT_T4 && e < m->ne; e++) {
         const int *c = &m->conn[4 * e];
         double n[4][3];

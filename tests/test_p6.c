@@ -155,6 +155,9 @@ static void prism_volume(sprout_ctx *ctx)
     CHECK(fabs(sprout_mesh_element_quality(m, 0) - 1) < 1e-15);
     CHECK(fabs(sprout_mesh_element_volume(m, 0) - h / 2) < 1e-15);
     CHECK(sprout_mesh_num_vertices(m) == 6);
+    double dlo, dhi;
+    sprout_mesh_dihedral_range(m, &dlo, &dhi);
+    CHECK(isnan(dlo) && isnan(dhi));
     for (int i = 0; i < 6; i++)
         CHECK(sprout_mesh_vertex_on_surface(m, i));
     sprout_mesh_destroy(&m);
