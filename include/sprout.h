@@ -165,14 +165,45 @@ int sprout_mesh_box(sprout_ctx *ctx, const double half[3], const int n[3],
  * the radius, surface vertices exactly on the sphere. */
 int sprout_mesh_sphere(sprout_ctx *ctx, double radius, int resolution,
                        sprout_mesh **out);
+/* Sheets one prism (SPROUT_P6) thick. A triangle mesh (nv vertices xyz,
+ * nt triangles tri, 0-based) extruded by thickness/2 to either side along
+ * each vertex's normal (the area-weighted mean of its triangles' normals
+ * (b - a) x (c - a), which point from the bottom layer, vertices 0..nv-1,
+ * to the top, nv..2nv-1; prism i stands on triangle i). */
+int sprout_mesh_extrude(sprout_ctx *ctx, int nv, const double *xyz, int nt, const int *tri,
+                        double thickness, sprout_mesh **out);
+/* The rectangle [-lx/2, lx/2] x [-ly/2, ly/2] in the plane z = 0, of nx x ny
+ * cells each cut into two triangles (the diagonals alternate), extruded to
+ * z in [-thickness/2, thickness/2]. Vertex (i, j) of the bottom layer is
+ * i + (nx+1) j, of the top that plus (nx+1)(ny+1). */
+int sprout_mesh_sheet(sprout_ctx *ctx, double lx, double ly, double thickness, int nx, int ny,
+                      sprout_mesh **out);
+/* The disc of the given radius about the z axis, extruded to z in
+ * [-thickness/2, thickness/2]: a centre vertex and `resolution` rings, ring
+ * k of 6k vertices at radius radius k / resolution (6 resolution^2 prisms;
+ * resolution in 1..10000). */
+int sprout_mesh_disc(sprout_ctx *ctx, double radius, double thickness, int resolution,
+                     sprout_mesh **out);
+/* A copy of m's elements with every coordinate of its current positions
+ * moved by amplitude * (2U - 1), U uniform in [0, 1) from a splitmix64
+ * stream started at seed: the same seed gives the same mesh on every
+ * machine. The new mesh is validated (an amplitude that inverts an element
+ * is refused, naming it); m's fields, sets and constraints are not copied.
+ * m NULL: SPROUT_EMISUSE; amplitude negative or not finite: SPROUT_EINVAL. */
+int sprout_mesh_perturb(sprout_ctx *ctx, const sprout_mesh *m, double amplitude,
+                        unsigned long long seed, sprout_mesh **out);
 /* A mesh from arrays: nv vertices (xyz, 3*nv) and ne elements of `type`
  * (conn, type*ne, 0-based). Every element must have positive volume.
- * A type other than SPROUT_T4/SPROUT_P6, negative nv or ne, or xyz/conn
+ * A prism (SPROUT_P6) lists its bottom triangle (0, 1, 2), then the top
+ * vertex above each (3, 4, 5), with (x1 - x0) x (x2 - x0) pointing
+ * towards the top; its Jacobian must be positive at the six nodes and
+ * the six quadrature points. A type other than SPROUT_T4/SPROUT_P6, negative nv or ne, or xyz/conn
  * NULL with a non-zero count: SPROUT_EMISUSE; an entry of conn outside
  * [0, nv): SPROUT_EMESH, naming the element. */
 int sprout_mesh_from_arrays(sprout_ctx *ctx, int type, int nv, const double *xyz,
                             int ne, const int *conn, sprout_mesh **out);
-/* Gmsh .msh, ASCII format 2.2 or 4.1, tetrahedra; physical groups (of any
+/* Gmsh .msh, ASCII format 2.2 or 4.1, tetrahedra (element type 4) or prisms
+ * (type 6; a file with both is refused); physical groups (of any
  * dimension) become named vertex sets: the vertices of the group's
  * elements. Physical groups of dimension 3 also become named element sets:
  * the group's tetrahedra (0-based element indices, sorted). Tetrahedra
@@ -206,14 +237,16 @@ int sprout_mesh_vertex_on_surface(const sprout_mesh *m, int i);
 double sprout_mesh_time(const sprout_mesh *m);
 /* Steps taken (>= 0); NULL m: -1. */
 int sprout_mesh_step_number(const sprout_mesh *m);
-/* Volume of element e in the current configuration; NULL m or e outside
- * [0, ne): NaN. */
-double sprout_mesh_element_volume(const sprout_mesh *m, int e);
-/* Quality of element e in (0,1], 1 for the regular tetrahedron (mean ratio);
+/* Volume of element e in the current configuration (for a prism the
+ * 6-point integral, or its least Jacobian determinant when that is <= 0);
  * NULL m or e outside [0, ne): NaN. */
+double sprout_mesh_element_volume(const sprout_mesh *m, int e);
+/* Quality of element e in (0,1], 1 for the regular tetrahedron (mean ratio)
+ * and for the right prism on an equilateral triangle (the least scaled
+ * Jacobian over its corners); NULL m or e outside [0, ne): NaN. */
 double sprout_mesh_element_quality(const sprout_mesh *m, int e);
 /* Minimum and maximum dihedral angle over all tetrahedra, in degrees, into
- * the non-NULL pointers; NULL m: both NaN. */
+ * the non-NULL pointers; NULL m or a prism mesh: both NaN. */
 void sprout_mesh_dihedral_range(const sprout_mesh *m, double *min_deg, double *max_deg);
 
 /* Named vertex sets (from physical groups of an imported mesh). NULL m: 0. */
@@ -300,7 +333,8 @@ enum sprout_output {
     SPROUT_OUT_VORTICITY,          /* 3 per element */
     SPROUT_OUT_POLARITY,           /* 3 per element, p (0 if absent) */
     SPROUT_OUT_POLARITY2,          /* 3 per element, q (0 if absent) */
-    SPROUT_OUT_RESIDUAL_STRAIN,    /* 9 per element, R_e (retained state) */
+    SPROUT_OUT_RESIDUAL_STRAIN,    /* 9 per quadrature point, R (retained state):
+                                      9 per T4 element, 54 per P6 */
     SPROUT_OUT_DISPLACEMENT_RATE   /* 3 per VERTEX, u/dt of the last step */
 };
 /* Pointer to the output array (see sizes above); NULL before any step, and
@@ -380,7 +414,8 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed);
 int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path);
 /* Write the mesh (current positions; named vertex sets as physical groups
  * of points, named element sets as volume physical groups) as Gmsh ASCII
- * 2.2, atomically; sprout_mesh_read_msh reads it back. A tetrahedron in
+ * 2.2 (tetrahedra as element type 4, prisms as type 6), atomically;
+ * sprout_mesh_read_msh reads it back. An element in
  * several element sets is written once per set (each copy carrying one
  * physical tag), which the reader merges back into one element. */
 int sprout_write_msh(sprout_ctx *ctx, const sprout_mesh *m, const char *path);

@@ -377,6 +377,67 @@ static int l_cube(lua_State *L)
     return 1;
 }
 
+/* A generated prism sheet g into lm, perturbed when the table asks (keys
+ * perturb = amplitude, seed = a non-negative integer); g is consumed. */
+static int finish_sheet(lua_State *L, sprout_ctx *ctx, lmesh *lm, sprout_mesh *g, double amp,
+                        lua_Integer seed)
+{
+    if (amp == 0) {
+        lm->m = g;
+        return 1;
+    }
+    int rc = sprout_mesh_perturb(ctx, g, amp, (unsigned long long)seed, &lm->m);
+    sprout_mesh_destroy(&g);
+    if (rc)
+        return raise_ctx(L, ctx);
+    return 1;
+}
+
+static lua_Integer opt_seed(lua_State *L, int t)
+{
+    lua_getfield(L, t, "seed");
+    lua_Integer v = luaL_optinteger(L, -1, 0);
+    lua_pop(L, 1);
+    if (v < 0)
+        luaL_error(L, "'seed' = %I must be >= 0", v);
+    return v;
+}
+
+static int l_disc(lua_State *L)
+{
+    static const char *const keys[] = {"radius", "thickness", "resolution", "perturb", "seed", NULL};
+    luaL_checktype(L, 1, LUA_TTABLE);
+    check_keys(L, 1, "disc", keys);
+    double r = opt_number(L, 1, "disc", "radius", 1.0), t = opt_number(L, 1, "disc", "thickness", 0.1);
+    int res = opt_int(L, 1, "disc", "resolution", 8, INT_MIN, INT_MAX);
+    double amp = opt_number(L, 1, "disc", "perturb", 0);
+    lua_Integer seed = opt_seed(L, 1);
+    sprout_ctx *ctx = get_ctx(L);
+    lmesh *lm = push_mesh(L);
+    sprout_mesh *g;
+    if (sprout_mesh_disc(ctx, r, t, res, &g))
+        return raise_ctx(L, ctx);
+    return finish_sheet(L, ctx, lm, g, amp, seed);
+}
+
+static int l_sheet(lua_State *L)
+{
+    static const char *const keys[] = {"lx", "ly", "thickness", "nx", "ny", "perturb", "seed", NULL};
+    luaL_checktype(L, 1, LUA_TTABLE);
+    check_keys(L, 1, "sheet", keys);
+    double lx = opt_number(L, 1, "sheet", "lx", 1.0), ly = opt_number(L, 1, "sheet", "ly", 1.0);
+    double t = opt_number(L, 1, "sheet", "thickness", 0.1);
+    int nx = opt_int(L, 1, "sheet", "nx", 8, INT_MIN, INT_MAX), ny = opt_int(L, 1, "sheet", "ny", 8, INT_MIN, INT_MAX);
+    double amp = opt_number(L, 1, "sheet", "perturb", 0);
+    lua_Integer seed = opt_seed(L, 1);
+    sprout_ctx *ctx = get_ctx(L);
+    lmesh *lm = push_mesh(L);
+    sprout_mesh *g;
+    if (sprout_mesh_sheet(ctx, lx, ly, t, nx, ny, &g))
+        return raise_ctx(L, ctx);
+    return finish_sheet(L, ctx, lm, g, amp, seed);
+}
+
 /* {a, b, c}: exactly three numbers */
 static void read_triple(lua_State *L, int t, const char *key, double out[3], double def)
 {
@@ -600,8 +661,15 @@ static int m_output(lua_State *L)
     int n = OUTPUT_SIZES[which];
     if (!v)
         return luaL_error(L, "output %s: no step has been taken yet", OUTPUT_NAMES[which]);
+    /* the retained strain is kept per quadrature point: 6 in a prism
+     * (optional argument 4 picks one, 1-based; default the first) */
+    int nq = OUTPUT_IDS[which] == SPROUT_OUT_RESIDUAL_STRAIN && sprout_mesh_type(m) == SPROUT_P6 ? 6 : 1;
+    lua_Integer q = luaL_optinteger(L, 4, 1);
+    if (q < 1 || q > nq)
+        return luaL_error(L, "output %s: quadrature point %d out of range 1..%d",
+                          OUTPUT_NAMES[which], (int)q, nq);
     for (int k = 0; k < n; k++)
-        lua_pushnumber(L, v[n * e + k]);
+        lua_pushnumber(L, v[(size_t)n * (nq * (size_t)e + (size_t)(q - 1)) + k]);
     return n;
 }
 
@@ -2054,6 +2122,8 @@ static const luaL_Reg view_methods[] = {{"fill", view_fill}, {"name", view_name}
 static const luaL_Reg sandboxable_fns[] = {
     {"sphere", l_sphere},
     {"cube", l_cube},
+    {"disc", l_disc},
+    {"sheet", l_sheet},
     {"box", l_box},
     {"load_msh", l_load_msh},
     {"mesh_from_arrays", l_from_arrays},
