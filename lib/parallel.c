@@ -55,8 +55,15 @@ long sp_team_regions(int reset)
 /* empty regions timed per probe; the first, which may wake sleeping
  * workers, is not counted */
 #define PROBE_REGIONS 5
-/* on one thread, probe again after 1, 2, 4 ... this many steps */
+/* on one thread, probe again after 1, 2, 4 ... this many steps; after a
+ * full-team step that did not pay, up to GAP_FAILED */
 #define GAP_MAX 32
+#define GAP_FAILED 256
+/* a full-team step pays when its time per region and vertex is below this
+ * fraction of the last one-thread step's (two idle threads: ~0.55) */
+#define FULL_PAYS 0.85
+/* a one-thread step older than this many steps no longer judges */
+#define ONE_FRESH 64
 
 static double probe_latency(int team)
 {
@@ -104,10 +111,12 @@ void sp_teamctl_begin(sp_teamctl *tc, int threads)
             if (want != tc->cur) {
                 tc->cur = want;
                 tc->switches++;
-                tc->gap = 0;
             }
             if (tc->cur == 1) {
-                tc->gap = tc->gap ? (2 * tc->gap < GAP_MAX ? 2 * tc->gap : GAP_MAX) : 1;
+                /* a probe that found the team slow: back off, at most to
+                 * GAP_MAX (GAP_FAILED only after a step that did not pay) */
+                if (tc->gap < GAP_MAX)
+                    tc->gap = tc->gap ? 2 * tc->gap : 1;
                 tc->wait = tc->gap;
             }
         }
@@ -115,10 +124,27 @@ void sp_teamctl_begin(sp_teamctl *tc, int threads)
     sp_team_set(tc->cur);
 }
 
-void sp_teamctl_end(sp_teamctl *tc, double seconds)
+void sp_teamctl_end(sp_teamctl *tc, double seconds, int nv)
 {
     tc->last_time = seconds;
     tc->last_regions = sp_team_regions(0);
+    if (tc->fixed || tc->max <= 1 || tc->last_regions <= 0 || nv <= 0)
+        return;
+    double per = seconds / ((double)tc->last_regions * nv);
+    tc->since_one++;
+    if (tc->cur == 1) {
+        tc->per_one = per;
+        tc->since_one = 0;
+    } else if (tc->per_one > 0 && tc->since_one <= ONE_FRESH && per <= FULL_PAYS * tc->per_one) {
+        tc->gap = 0; /* the team pays: a later drop to one thread backs off from the start */
+    } else if (tc->per_one > 0 && tc->since_one <= ONE_FRESH) {
+        /* the probe saw a quiet moment, the step did not: back to one
+         * thread, and wait longer before trying again */
+        tc->cur = 1;
+        tc->switches++;
+        tc->gap = tc->gap ? (2 * tc->gap < GAP_FAILED ? 2 * tc->gap : GAP_FAILED) : 2;
+        tc->wait = tc->gap;
+    }
 }
 
 /* ---- OpenBLAS on one thread under CHOLMOD (parallel.h) */

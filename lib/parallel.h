@@ -48,7 +48,11 @@ int sp_team_max(void);
  * a few empty parallel regions of the full team (microseconds when idle)
  * and compares that latency with the time the last step spent per region:
  * the full team when the latency is a small part of it, one thread
- * otherwise; on one thread it looks again after 1, 2, 4 ... 32 steps.
+ * otherwise; on one thread it looks again after 1, 2, 4 ... 32 steps. A
+ * probe samples a moment; the steps themselves say whether the full team
+ * paid: a full-team step that was not clearly faster per region and vertex
+ * than the last one-thread step sends the context back to one thread and
+ * doubles the wait (up to 256 steps).
  * Results do not depend on the team size, so a switch never changes an
  * answer. */
 typedef struct sp_teamctl {
@@ -59,14 +63,17 @@ typedef struct sp_teamctl {
     double last_time;   /* engine seconds of the last step (without the rule) */
     long last_regions;  /* parallel regions it entered */
     double latency;     /* the last probe: mean seconds of an empty full-team region */
+    double per_one;     /* seconds per region and vertex of the last one-thread step (0: none) */
+    int since_one;      /* steps since then */
     int probes, switches;
 } sp_teamctl;
 
 /* At the start of a step: choose and set the team for it (threads: the
  * option's value, 0 adaptive). Starts counting the step's regions. */
 void sp_teamctl_begin(sp_teamctl *tc, int threads);
-/* At the end of a step that took `seconds` outside the interaction rule. */
-void sp_teamctl_end(sp_teamctl *tc, double seconds);
+/* At the end of a step on nv vertices that took `seconds` outside the
+ * interaction rule. */
+void sp_teamctl_end(sp_teamctl *tc, double seconds, int nv);
 
 /* Threaded BLAS under CHOLMOD: OpenBLAS splits its kernels by its own
  * thread count (OPENBLAS_NUM_THREADS, else one per core), and the factor

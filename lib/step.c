@@ -427,7 +427,7 @@ int sp_step(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud)
         m->step++;
         ctx->stats.t_total = total;
         ctx->stats.threads = threads;
-        sp_teamctl_end(&ctx->team, total - ctx->stats.t_interaction);
+        sp_teamctl_end(&ctx->team, total - ctx->stats.t_interaction, m->nv);
     }
     return rc;
 }
