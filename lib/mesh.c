@@ -247,6 +247,61 @@ static int local_index(const int *c, int v)
 
 /* The face-graph checks of sp_mesh_validate (tetrahedra whose vertices are
  * in range and whose volumes are positive). */
+/* After the face pass of either element type (corner npe*e+k, vertex
+ * conn[npe*e+k] of element e, joined to the same vertex's corner in each
+ * face neighbour; piece e joined to its face neighbours): every vertex is
+ * used, its elements form one fan through shared faces, and the elements
+ * are one piece. what names the elements ("element", "prism"). */
+static int check_fans_and_pieces(sprout_ctx *ctx, int nv, int ne, int npe, const int *conn,
+                                 int *corner, int *piece, int *fans, const char *what,
+                                 sp_mesh_fault *fault)
+{
+    for (int i = 0; i < npe * ne; i++)
+        if (uf_find(corner, i) == i)
+            fans[conn[i]]++;
+    for (int v = 0; v < nv; v++) {
+        if (fans[v] == 0) {
+            fault_set(fault, -1, -1, v);
+            return sp_error(ctx, SPROUT_EMESH, "vertex %d (0-based) belongs to no element", v);
+        }
+        if (fans[v] == 1)
+            continue;
+        /* two corners of v in different fans, for the message */
+        int first = -1, other = -1;
+        for (int i = 0; i < npe * ne && other < 0; i++)
+            if (conn[i] == v) {
+                if (first < 0)
+                    first = i;
+                else if (uf_find(corner, i) != uf_find(corner, first))
+                    other = i;
+            }
+        fault_set(fault, first / npe, other / npe, v);
+        return sp_error(ctx, SPROUT_EMESH,
+                        "vertex %d joins %d groups of %ss that share no face around it "
+                        "(%ss %d and %d are in different ones; 0-based): pieces touching "
+                        "at a vertex or an edge are not a solid", v, fans[v], what, what,
+                        first / npe, other / npe);
+    }
+    int npieces = 0, second = -1;
+    for (int e = 0; e < ne; e++)
+        if (uf_find(piece, e) == e) {
+            npieces++;
+            if (e > 0 && second < 0)
+                second = e;
+        }
+    if (npieces > 1) {
+        int size0 = 0;
+        for (int e = 0; e < ne; e++)
+            size0 += uf_find(piece, e) == 0;
+        fault_set(fault, 0, second, -1);
+        return sp_error(ctx, SPROUT_EMESH,
+                        "mesh has %d disconnected pieces (%s 0 is in one of %d %ss, %s %d in "
+                        "another; 0-based): sprout needs one connected body",
+                        npieces, what, size0, what, what, second);
+    }
+    return SPROUT_OK;
+}
+
 static int validate_faces(sprout_ctx *ctx, int nv, int ne, const int *conn,
                           sp_mesh_fault *fault)
 {
@@ -301,51 +356,7 @@ static int validate_faces(sprout_ctx *ctx, int nv, int ne, const int *conn,
             i = j;
         }
     }
-    for (int i = 0; i < 4 * ne; i++)
-        if (uf_find(corner, i) == i)
-            fans[conn[i]]++;
-    for (int v = 0; v < nv; v++) {
-        if (fans[v] == 0) {
-            fault_set(fault, -1, -1, v);
-            rc = sp_error(ctx, SPROUT_EMESH, "vertex %d (0-based) belongs to no element", v);
-            goto done;
-        }
-        if (fans[v] == 1)
-            continue;
-        /* two corners of v in different fans, for the message */
-        int first = -1, other = -1;
-        for (int i = 0; i < 4 * ne && other < 0; i++)
-            if (conn[i] == v) {
-                if (first < 0)
-                    first = i;
-                else if (uf_find(corner, i) != uf_find(corner, first))
-                    other = i;
-            }
-        fault_set(fault, first / 4, other / 4, v);
-        rc = sp_error(ctx, SPROUT_EMESH,
-                      "vertex %d joins %d groups of elements that share no face around it "
-                      "(elements %d and %d are in different ones; 0-based): pieces touching "
-                      "at a vertex or an edge are not a solid", v, fans[v], first / 4,
-                      other / 4);
-        goto done;
-    }
-    int npieces = 0, second = -1;
-    for (int e = 0; e < ne; e++)
-        if (uf_find(piece, e) == e) {
-            npieces++;
-            if (e > 0 && second < 0)
-                second = e;
-        }
-    if (npieces > 1) {
-        int size0 = 0;
-        for (int e = 0; e < ne; e++)
-            size0 += uf_find(piece, e) == 0;
-        fault_set(fault, 0, second, -1);
-        rc = sp_error(ctx, SPROUT_EMESH,
-                      "mesh has %d disconnected pieces (element 0 is in one of %d elements, "
-                      "element %d in another; 0-based): sprout needs one connected body",
-                      npieces, size0, second);
-    }
+    rc = check_fans_and_pieces(ctx, nv, ne, 4, conn, corner, piece, fans, "element", fault);
 done:
     free(f);
     free(off);
@@ -411,46 +422,7 @@ static int validate_prism_faces(sprout_ctx *ctx, int nv, int ne, const int *conn
         }
         i = j;
     }
-    for (int i = 0; i < 6 * ne; i++)
-        if (uf_find(corner, i) == i)
-            fans[conn[i]]++;
-    for (int v = 0; v < nv; v++) {
-        if (fans[v] == 0) {
-            fault_set(fault, -1, -1, v);
-            rc = sp_error(ctx, SPROUT_EMESH, "vertex %d (0-based) belongs to no element", v);
-            goto done;
-        }
-        if (fans[v] > 1) {
-            int first = -1, other = -1;
-            for (int i = 0; i < 6 * ne && other < 0; i++)
-                if (conn[i] == v) {
-                    if (first < 0)
-                        first = i;
-                    else if (uf_find(corner, i) != uf_find(corner, first))
-                        other = i;
-                }
-            fault_set(fault, first / 6, other / 6, v);
-            rc = sp_error(ctx, SPROUT_EMESH,
-                          "vertex %d joins %d groups of prisms that share no face around it "
-                          "(prisms %d and %d are in different ones; 0-based): pieces touching "
-                          "at a vertex or an edge are not a solid", v, fans[v], first / 6,
-                          other / 6);
-            goto done;
-        }
-    }
-    int npieces = 0, second = -1;
-    for (int e = 0; e < ne; e++)
-        if (uf_find(piece, e) == e) {
-            npieces++;
-            if (e > 0 && second < 0)
-                second = e;
-        }
-    if (npieces > 1) {
-        fault_set(fault, 0, second, -1);
-        rc = sp_error(ctx, SPROUT_EMESH,
-                      "mesh has %d disconnected pieces (prism 0 is in one, prism %d in another; "
-                      "0-based): sprout needs one connected body", npieces, second);
-    }
+    rc = check_fans_and_pieces(ctx, nv, ne, 6, conn, corner, piece, fans, "prism", fault);
 done:
     free(f);
     free(corner);
