@@ -1,4 +1,5 @@
--- Each model in models/ as a short smoke test: it loads, runs two steps,
+-- Each model in models/ (and the tutorial's, docs/tutorial_bulge.lua) as
+-- a short smoke test: it loads, runs two steps,
 -- writes valid stages; and the fig06 models show the residual pattern the
 -- paper describes (sign of the trace of residual_strain_rate =
 -- (eps* - sym grad u)/dt: negative = residual tension, the tissue held
@@ -26,7 +27,7 @@ end
 local expect = {
   fig06a_sphere_uniform = "zero", fig06b_sphere_r2 = "core_tension", fig06c_sphere_1mr2 = "core_compression",
 }
-local p = io.popen("ls " .. src .. "/models/*.lua")
+local p = io.popen("ls " .. src .. "/models/*.lua " .. src .. "/docs/tutorial_bulge.lua")
 for path in p:lines() do
   local name = path:match("([^/]+)%.lua$")
   local dir = os.tmpname(); os.remove(dir)
