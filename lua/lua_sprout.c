@@ -922,8 +922,9 @@ static int m_write_msh(lua_State *L)
  * the options and the solver (docs/checkpoint.md) */
 static int m_write_state(lua_State *L)
 {
-    sprout_mesh *m = check_mesh(L, 1)->m;
-    const char *path = luaL_checkstring(L, 2);
+    lmesh *lm = check_mesh(L, 1);
+    sprout_mesh *m = lm->m;
+    const char *path = writer_path(L, lm, 2, "write_state");
     sprout_ctx *ctx = get_ctx(L);
     if (sprout_state_write(ctx, m, path))
         return raise_ctx(L, ctx);
@@ -932,7 +933,8 @@ static int m_write_state(lua_State *L)
 
 static int m_read_state(lua_State *L)
 {
-    sprout_mesh *m = check_mesh(L, 1)->m;
+    /* it replaces the mesh: not from the mesh's own interaction function */
+    sprout_mesh *m = check_idle_mesh(L, 1, "read_state")->m;
     const char *path = luaL_checkstring(L, 2);
     sprout_ctx *ctx = get_ctx(L);
     if (sprout_state_read(ctx, m, path))

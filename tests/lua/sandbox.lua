@@ -64,6 +64,7 @@ refused("run_anywhere", "attempt to call a nil value %(field 'run'%)")
 refused("bad_name", "name must be a plain file name")
 refused("render_escape", "m:render: '../escaped.png' refused: empty, '.' and '..' components are not allowed")
 refused("show", "m:show: not available in a sandboxed model")
+refused("state_escape", "write_state: '../escaped.state' refused: empty, '.' and '..' components are not allowed")
 refused("vtu_escape", "write_vtu: '../escaped.vtu' refused: empty, '.' and '..' components are not allowed")
 check(string.format("%d", 3) == "3", "the host's string.format was changed by a model")
 
