@@ -30,6 +30,25 @@ const char *sprout_lua_writer_path(lua_State *L, int mesh, int path, const char 
 
 /* ------------------------------------------------------------ options */
 
+/* t.key, if present, as exactly n numbers into v: 1; absent: 0 */
+static int get_numbers(lua_State *L, int t, const char *key, int n, double *v, const char *shape)
+{
+    lua_getfield(L, t, key);
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        return 0;
+    }
+    if (!lua_istable(L, -1) || luaL_len(L, -1) != n)
+        luaL_error(L, "render: %s must be %s", key, shape);
+    for (int k = 0; k < n; k++) {
+        lua_geti(L, -1, k + 1);
+        v[k] = luaL_checknumber(L, -1);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    return 1;
+}
+
 static int get_vec3(lua_State *L, int t, const char *key, double v[3])
 {
     lua_getfield(L, t, key);
@@ -196,30 +215,8 @@ static void read_opts(lua_State *L, int t, const sprout_mesh *m, sprout_render_o
         o->up[n > 0 && fabs(d[2]) > 0.9 * n ? 1 : 2] = 1;
     }
 
-    lua_getfield(L, t, "range");
-    if (!lua_isnil(L, -1)) {
-        if (!lua_istable(L, -1) || luaL_len(L, -1) != 2)
-            luaL_error(L, "render: range must be {min, max}");
-        for (int k = 0; k < 2; k++) {
-            lua_geti(L, -1, k + 1);
-            o->range[k] = luaL_checknumber(L, -1);
-            lua_pop(L, 1);
-        }
-        o->has_range = 1;
-    }
-    lua_pop(L, 1);
-    lua_getfield(L, t, "bounds");
-    if (!lua_isnil(L, -1)) {
-        if (!lua_istable(L, -1) || luaL_len(L, -1) != 6)
-            luaL_error(L, "render: bounds must be {xmin, xmax, ymin, ymax, zmin, zmax}");
-        for (int k = 0; k < 6; k++) {
-            lua_geti(L, -1, k + 1);
-            o->bounds[k] = luaL_checknumber(L, -1);
-            lua_pop(L, 1);
-        }
-        o->has_bounds = 1;
-    }
-    lua_pop(L, 1);
+    o->has_range = get_numbers(L, t, "range", 2, o->range, "{min, max}");
+    o->has_bounds = get_numbers(L, t, "bounds", 6, o->bounds, "{xmin, xmax, ymin, ymax, zmin, zmax}");
 }
 
 static int raise(lua_State *L, sprout_ctx *ctx) { return luaL_error(L, "%s", sprout_errmsg(ctx)); }
