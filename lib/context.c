@@ -4,6 +4,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -54,19 +55,29 @@ int sp_error(sprout_ctx *ctx, int code, const char *fmt, ...)
     return code;
 }
 
+/* one address per thread, to tell the thread running a step from others */
+static _Thread_local char thread_marker;
+
 int sp_ctx_enter(sprout_ctx *ctx, const char *fn)
 {
+    uintptr_t me = (uintptr_t)&thread_marker;
     if (atomic_exchange(&ctx->busy, 1)) {
-        if (pthread_equal(ctx->owner, pthread_self()))
+        /* owner is 0 or the running thread's marker, never another's: a
+         * message only for the running thread itself */
+        if (atomic_load(&ctx->owner) == me)
             return sp_misuse(ctx, fn, "a step or run is in progress on this context (this is "
                                       "its interaction function)");
         return SPROUT_EMISUSE;
     }
-    ctx->owner = pthread_self();
+    atomic_store(&ctx->owner, me);
     return SPROUT_OK;
 }
 
-void sp_ctx_leave(sprout_ctx *ctx) { atomic_store(&ctx->busy, 0); }
+void sp_ctx_leave(sprout_ctx *ctx)
+{
+    atomic_store(&ctx->owner, 0);
+    atomic_store(&ctx->busy, 0);
+}
 
 int sp_misuse(sprout_ctx *ctx, const char *fn, const char *fmt, ...)
 {

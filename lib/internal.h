@@ -5,7 +5,6 @@
 #ifndef SPROUT_INTERNAL_H
 #define SPROUT_INTERNAL_H
 
-#include <pthread.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stddef.h>
@@ -107,7 +106,7 @@ struct sprout_ctx {
     /* a step or run in progress on this context, and the thread running it
      * (sp_ctx_enter): a second one is refused, not raced */
     atomic_int busy;
-    pthread_t owner;
+    atomic_uintptr_t owner;   /* the running thread's marker (context.c), 0 when none */
     sp_options opt;
     struct sp_solver *solver;   /* elastic solver cache */
     sp_teamctl team;            /* the team size of its steps (parallel.h) */
