@@ -115,15 +115,80 @@ def check_disc(st, label):
     check(rough < 0.012, "%s: the outline is not a smooth circle (RMS deviation %.4f >= 0.012)" % (label, rough))
 
 
+def midplane_frames(st, fr, inside=0.6):
+    """Over the elements whose centroid lies within `inside` of the sheet's
+    extents (an ellipse in its plane): the volume mean of the specified
+    growth rate along the normal, and the angles between each element's
+    polarity and the normal for the elements spanning the mid-surface (the
+    frame's c = 0: vertices on both sides, or on it)."""
+    ha, hb = fr.length[0] / 2, fr.length[1] / 2
+    n = fr.axes[2]
+    G, P, V = st.cell_data["specified_growth"], st.cell_data["polarity"], st.cell_data["volume"]
+    rate, vol, tilt = 0.0, 0.0, []
+    for e, cell in enumerate(st.cells):
+        q = [fr.coords(st.points[i]) for i in cell]
+        a = sum(x[0] for x in q) / len(q)
+        b = sum(x[1] for x in q) / len(q)
+        if (a / ha) ** 2 + (b / hb) ** 2 >= inside ** 2:
+            continue
+        g = G[e]
+        rate += V[e] * sum(n[i] * g[3 * i + j] * n[j] for i in range(3) for j in range(3))
+        vol += V[e]
+        if min(x[2] for x in q) <= 0 <= max(x[2] for x in q):
+            pe = P[e]
+            c = abs(sum(pe[k] * n[k] for k in range(3))) / max(1e-300, math.sqrt(sum(x * x for x in pe)))
+            tilt.append(math.degrees(math.acos(min(1.0, c))))
+    tilt.sort()
+    return rate / vol, tilt
+
+
+def rim_warp(q, nb=72):
+    """Out-of-plane warp of a sheet's rim: in each of nb angular sectors of
+    the plane, the mid-height of the boundary points beyond 0.85 of the
+    sector's outline radius; returns the RMS of that mid-line about its
+    mean, the median rim thickness of the sectors, and the harmonics
+    k = 1..8 of the mid-line (vtu.harmonics)."""
+    sect = [int((math.atan2(b, a) + math.pi) / (2 * math.pi) * nb) % nb for a, b, c in q]
+    R = [0.0] * nb
+    for (a, b, c), s in zip(q, sect):
+        R[s] = max(R[s], math.hypot(a, b))
+    lo, hi = [math.inf] * nb, [-math.inf] * nb
+    for (a, b, c), s in zip(q, sect):
+        if math.hypot(a, b) > 0.85 * R[s]:
+            lo[s], hi[s] = min(lo[s], c), max(hi[s], c)
+    mid = [(x + y) / 2 for x, y in zip(lo, hi)]
+    th = sorted(y - x for x, y in zip(lo, hi))[nb // 2]
+    mean = sum(mid) / nb
+    rms = math.sqrt(sum((m - mean) ** 2 for m in mid) / nb)
+    ang = [-math.pi + (i + 0.5) * 2 * math.pi / nb for i in range(nb)]
+    return rms, th, vtu.harmonics(ang, mid, 8)[1:]
+
+
 def check_oval(st, label):
     fr, W, inner, edge, rough = sheet(st, label)
-    print("%s: length / width %.2f; thickness / width (across, y) %.3f, inside %.3f"
-          % (label, fr.length[0] / fr.length[1], fr.length[2] / fr.length[1], inner / fr.length[1]))
+    rate, tilt = midplane_frames(st, fr)
+    t50, t90 = tilt[len(tilt) // 2], tilt[int(0.9 * (len(tilt) - 1))]
+    pts = [st.points[i] for i in st.boundary_vertices()]
+    warp, rim_th, hw = rim_warp([fr.coords(p) for p in pts])
+    print("%s: rim (beyond 0.85 of the outline) mid-line height RMS %.3f (%.3f of the rim's thickness %.2f), "
+          "harmonics k=1..8 %s" % (label, warp, warp / rim_th, rim_th, fmt(hw, "%.3f")))
+    print("%s: length / width %.2f; thickness / width (across, y) %.3f, inside %.3f; inside 0.6 of the extents: "
+          "specified growth rate along the normal (volume mean) %.3f; polarity of the %d elements spanning the "
+          "mid-surface off the normal by median %.1f, 90th percentile %.1f degrees"
+          % (label, fr.length[0] / fr.length[1], fr.length[2] / fr.length[1], inner / fr.length[1], rate,
+             len(tilt), t50, t90))
     check(abs(fr.axes[0][0]) > 0.99 and abs(fr.axes[2][2]) > 0.99,
           "%s: the sheet is not long along x (grad POL2) and thin along z (grad POL)" % label)
     check(fr.length[0] / fr.length[1] > 1.5, "%s: not oval (length / width %.2f <= 1.5)" % (label, fr.length[0] / fr.length[1]))
-    check(fr.length[2] / fr.length[1] < 0.22, "%s: not a thin sheet (thickness / width %.3f >= 0.22)"
+    check(fr.length[2] / fr.length[1] < 0.16, "%s: not a thin sheet (thickness / width %.3f >= 0.16)"
           % (label, fr.length[2] / fr.length[1]))
+    check(inner / fr.length[1] < 0.13, "%s: not a thin sheet inside (thickness inside / width %.3f >= 0.13)"
+          % (label, inner / fr.length[1]))
+    # kpar = 0: the sheet is not to grow in thickness; a polarity tilted off
+    # the normal at the midplane turns kpar2 and kper into thickening
+    check(rate < 0.03, "%s: the sheet grows in thickness (specified rate along the normal %.3f >= 0.03)" % (label, rate))
+    check(t90 < 20, "%s: the polarity at the midplane is off the normal (90th percentile %.1f >= 20 degrees)"
+          % (label, t90))
     check(edge / inner < 1.15, "%s: the rim is a thick bead (rim / inside %.2f >= 1.15)" % (label, edge / inner))
     check(rough < 0.05, "%s: the rim is lumpy (RMS deviation from an ellipse %.4f >= 0.05)" % (label, rough))
 
