@@ -32,11 +32,23 @@
 -- Run: build/sprout run models/fig17_kanadi_outgrowth.lua -o /tmp/fig17_kanadi_outgrowth
 local sprout = require "sprout"
 
-local T_SETUP, T_PRIM, T_SETUP2, T_OUT, DT = 2.0, 1.5, 1.0, 2.0, 0.1
+-- Parameters (`--params` lists them): the experiments of docs/scenes.md,
+-- e.g. `--param r_out=0.8`, `--param raise=kper`.
+local P = sprout.params {
+  t_out = { 2.0, "growth time of the outgrowth phase" },
+  slow = { 0.5, "the leaf's own rates are scaled by this after initiation" },
+  r_out = { 1.5, "the rates are raised to 1 within this distance of the strand (current units)" },
+  r_strand = { 0.35, "radius of the +ORG strand" },
+  strand_value = { 1, "value POL is clamped to on the strand" },
+  raise = { "both", "which rates are raised around the strand: both, kpar2, kper" },
+}
+assert(P.raise == "both" or P.raise == "kpar2" or P.raise == "kper",
+       "fig17: raise must be both, kpar2 or kper, not " .. tostring(P.raise))
+local T_SETUP, T_PRIM, T_SETUP2, T_OUT, DT = 2.0, 1.5, 1.0, P.t_out, 0.1
 local KPAR2, KPER_MAX = 1, 1       -- the leaf (fig16h-i): kpar = 0, kpar2 = 1, kper graded 0 -> 1 along x
-local SLOW = 0.5                   -- after initiation the leaf's own rates are scaled by SLOW ...
-local R_OUT = 1.5                  -- ... and raised to 1 within R_OUT (current units) of the strand
-local R_STRAND, R_SITE = 0.35, 0.5 -- strand radius; radius of the -ORG2 site on the surface
+local SLOW = P.slow                -- after initiation the leaf's own rates are scaled by SLOW ...
+local R_OUT = P.r_out              -- ... and raised to 1 within R_OUT (current units) of the strand
+local R_STRAND, R_SITE = P.r_strand, 0.5 -- strand radius; radius of the -ORG2 site on the surface
 local X_SITE = 0.6                 -- the site: on the upper surface, at 60% of the leaf's length from the base
 -- refinement: split edges longer than REFINE_LENGTH (current units), collapse
 -- the shortest edge of elements whose largest face > ELIDE_RATIO x smallest
@@ -103,7 +115,7 @@ return {
       m:field("STRAND"):fill(1, strand)
       -- POL: the midplane +ORG again, and the strand +ORG; POL2: its organisers again,
       -- and the -ORG at the site (planar polarity converges there)
-      m:plus_org("POL", midplane(m)); m:plus_org("POL", strand)
+      m:plus_org("POL", midplane(m)); m:plus_org("POL", strand, P.strand_value)
       m:diffusion("POL", 1); m:decay("POL", 1)
       m:plus_org("POL2", org2_plus(m)); m:minus_org("POL2", org2_minus(m)); m:minus_org("POL2", conv)
       m:diffusion("POL2", 1)
@@ -116,8 +128,8 @@ return {
         local f = math.max(0, 1 - strand_distance(X[i], Y[i], Z[i]) / R_OUT)
         if Z[i] < site[4] then f = 0 end -- only above the midplane: the outgrowth lifts the upper surface and does not bow the leaf
         local k2, kp = SLOW * KPAR2, SLOW * kper_leaf((m:initial_position(i)))
-        K2[i] = k2 + (1 - k2) * f
-        KP[i] = kp + (1 - kp) * f
+        K2[i] = P.raise == "kper" and k2 or k2 + (1 - k2) * f
+        KP[i] = P.raise == "kpar2" and kp or kp + (1 - kp) * f
       end
       m:field("KPAR"):fill(0)
     end

@@ -45,6 +45,7 @@ def run_model(exe, src, work, name, out=None):
     if not stages:
         raise RuntimeError("%s: no stage written in %s" % (name, out))
     st = vtu.Stage(os.path.join(out, stages[-1]))
+    st.outdir = out
     print("%s: %s, t = %.3g, %d vertices, %d cells, run %.1f s"
           % (name, stages[-1], st.time, len(st.points), len(st.cells), secs))
     return st
@@ -273,6 +274,48 @@ def check_egg(st):
 
 # ---- fig17: the outgrowth ------------------------------------------------------
 
+def frames_at_initiation(st):
+    """Print the polarity frame around the strand when the outgrowth starts
+    growing (the first stage after t = 4.5 in the run's directory): in rings
+    of horizontal distance from the strand, above its lower end, the
+    median |vertical component| of p (grad POL), q (grad POL2 made
+    orthogonal to p) and r = p x q, and of q's azimuthal component."""
+    import xml.etree.ElementTree as ET
+    pvd = [f for f in os.listdir(st.outdir) if f.endswith(".pvd")]
+    if not pvd:
+        return
+    sets = ET.parse(os.path.join(st.outdir, pvd[0])).getroot().iter("DataSet")
+    first = next((d.get("file") for d in sets if float(d.get("timestep")) > 4.5 + 1e-6), None)
+    if first is None:
+        return
+    s0 = vtu.Stage(os.path.join(st.outdir, first))
+    S = s0.point_data["STRAND"]
+    strand = [s0.points[i] for i in range(len(S)) if S[i] >= 0.99]
+    sx = sum(p[0] for p in strand) / len(strand)
+    sy = sum(p[1] for p in strand) / len(strand)
+    zlo = min(p[2] for p in strand)
+    P, Q = s0.cell_data["polarity"], s0.cell_data["polarity2"]
+    rings = [(0, 0.5), (0.5, 1.0), (1.0, 1.5), (2.0, 3.0)]
+    acc = [([], [], [], []) for _ in rings]
+    for e, cell in enumerate(s0.cells):
+        c = [sum(s0.points[i][k] for i in cell) / len(cell) for k in range(3)]
+        r = math.hypot(c[0] - sx, c[1] - sy)
+        if c[2] <= zlo:
+            continue
+        for (lo, hi), a in zip(rings, acc):
+            if lo <= r < hi:
+                p, q = P[e], Q[e]
+                rr = (p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0])
+                az = (-(c[1] - sy) / max(r, 1e-12), (c[0] - sx) / max(r, 1e-12))
+                a[0].append(abs(p[2])); a[1].append(abs(q[2])); a[2].append(abs(rr[2]))
+                a[3].append(abs(q[0] * az[0] + q[1] * az[1]))
+    med = lambda v: sorted(v)[len(v) // 2] if v else float("nan")
+    print("fig17: at %s (t = %.2f), above the strand's lower end, median |vertical| of p, q, r and |q azimuthal| "
+          "in rings around the strand: %s" % (first, s0.time, "; ".join(
+              "r %.1f-%.1f (%d elements) %.2f %.2f %.2f %.2f" % (lo, hi, len(a[0]), med(a[0]), med(a[1]), med(a[2]), med(a[3]))
+              for (lo, hi), a in zip(rings, acc))))
+
+
 def check_outgrowth(st):
     S = st.point_data["STRAND"]
     strand = [st.points[i] for i in range(len(S)) if S[i] >= 0.99]
@@ -307,6 +350,23 @@ def check_outgrowth(st):
           "around the strand %s; outgrowth %.2f above the upper surface at r = 4-8 (%.2f leaf thicknesses; leaf %.2f thick "
           "there); apex %.2f from the strand"
           % (fr.length[0], fr.length[1], fr.length[2], len(strand), sx, sy, fmt(top), height, height / thick, thick, off))
+    # slenderness: the upper surface in rings of 0.5 around the strand, and
+    # the radius where it falls to half the outgrowth's height over r = 4-8
+    top2 = [-math.inf] * 16
+    for x, y, z in bnd:
+        k = int(2 * math.hypot(x - sx, y - sy))
+        if k < 16:
+            top2[k] = max(top2[k], z)
+    half = None
+    for k in range(1, 16):
+        if top2[k] - surf < height / 2 <= top2[k - 1] - surf:
+            a, b = top2[k - 1] - surf, top2[k] - surf
+            half = 0.5 * (k - 0.5 + (a - height / 2) / (a - b))
+            break
+    print("fig17: upper surface in rings of 0.5 around the strand %s; half the outgrowth's height reached at r = %s"
+          " (height / that diameter %s)" % (fmt(top2), "%.2f" % half if half else "-",
+                                           "%.2f" % (height / (2 * half)) if half else "-"))
+    frames_at_initiation(st)
     check(max(top[:2]) >= max(top[2:]), "fig17: the surface is not highest within 2 of the strand")
     check(off < 1.6, "fig17: the outgrowth is not centred on the strand (apex %.2f from it)" % off)
     check(height / thick > 0.9, "fig17: no distinct outgrowth (%.2f leaf thicknesses above the leaf)" % (height / thick))
