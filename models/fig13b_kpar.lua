@@ -20,15 +20,22 @@
 -- Run: build/sprout run models/fig13b_kpar.lua -o /tmp/fig13b_kpar
 local sprout = require "sprout"
 
-local T_SETUP, T_GROW, DT = 2.0, 2.5, 0.1
+-- Parameters (`--params` lists them): the experiments of docs/scenes.md,
+-- e.g. `--param t_grow=3 --param resolution=4`.
+local P = sprout.params {
+  t_grow = { 2.5, "growth time after the set-up phase" },
+  resolution = { 3, "lattice cells across the sphere's radius" },
+  rho = { 0.55, "radius of the +ORG cone at the upper pole" },
+}
+local T_SETUP, T_GROW, DT = 2.0, P.t_grow, 0.1
 -- refinement: split edges longer than REFINE_LENGTH (current units), collapse
 -- the shortest edge of elements whose largest face > ELIDE_RATIO x smallest
 local REFINE_LENGTH, ELIDE_RATIO = 0.8, 3
-local m = sprout.sphere { radius = 1, resolution = 3 }
+local m = sprout.sphere { radius = 1, resolution = P.resolution }
 -- +ORG: the vertices within RHO of the upper pole, clamped to a cone of
 -- values 1 - 0.25 d/RHO (d the distance from the pole), so that POL has a
 -- gradient pointing away from the pole inside the organiser too
-local RHO = 0.55
+local RHO = P.rho
 for _, i in ipairs(m:near({ 0, 0, 1 }, RHO)) do
   local x, y, z = m:initial_position(i)
   local d = math.sqrt(x * x + y * y + (z - 1) ^ 2) / RHO

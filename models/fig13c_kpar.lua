@@ -23,12 +23,18 @@
 -- Run: build/sprout run models/fig13c_kpar.lua -o /tmp/fig13c_kpar
 local sprout = require "sprout"
 
-local T_SETUP, T_GROW, DT = 2.0, 2.5, 0.1
+-- Parameters (`--params` lists them): the experiments of docs/scenes.md,
+-- e.g. `--param t_grow=3 --param resolution=4`.
+local P = sprout.params {
+  t_grow = { 2.5, "growth time after the set-up phase" },
+  resolution = { 3, "lattice cells across the sphere's radius" },
+}
+local T_SETUP, T_GROW, DT = 2.0, P.t_grow, 0.1
 local SLAB = 0.01 -- half-width of the organiser planes: only the lattice vertices on them
 -- refinement: split edges longer than REFINE_LENGTH (current units), collapse
 -- the shortest edge of elements whose largest face > ELIDE_RATIO x smallest
 local REFINE_LENGTH, ELIDE_RATIO = 0.8, 3
-local m = sprout.sphere { radius = 1, resolution = 3 }
+local m = sprout.sphere { radius = 1, resolution = P.resolution }
 m:plus_org("POL", m:slab({ 0, 0, 1 }, 0, SLAB)) -- +ORG: the vertices of the plane z = 0
 m:diffusion("POL", 1)
 m:decay("POL", 1)

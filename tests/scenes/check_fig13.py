@@ -5,6 +5,8 @@ figure 13: pointed ellipsoids (a-c kpar), an indented disc (a kper), a cup
 (b kper), a four-pointed star (d kpar), two crossed sheets (d kper).
 
 usage: python3 check_fig13.py SPROUT SOURCE_DIR OUTROOT [--reuse] [SCENE ...]
+(SCENE=DIR measures the last stage of a run already in DIR, e.g. one made
+with `build/sprout run models/fig13c_kpar.lua -o DIR --param t_grow=3`.)
 """
 import math
 import sys
@@ -19,6 +21,71 @@ def boundary(st):
     faces = st.boundary_faces()
     bv = sorted({i for f in faces for i in f})
     return faces, bv
+
+
+def tip_frames(rep, st, scene, name, t_grow0=2.0):
+    """Notes on the polarity at the tips: at the first growth stage (the
+    sphere, axis z), of the elements with |z| > 0.9 at each pole, how many
+    have no polarity or one more than 45 degrees off z; at the last stage,
+    the same for the elements beyond 0.85 of each half-length of the
+    principal axis, with their median angle to it; and the tip radius at
+    0.95 L / the largest radius over the last unit of growth time."""
+    def angle(p, ax):
+        n = math.sqrt(sum(x * x for x in p))
+        return None if n == 0 else math.degrees(math.acos(min(1.0, abs(vtu._dot(p, ax)) / n)))
+
+    def count(angles):
+        none = sum(1 for a in angles if a is None)
+        good = sorted(a for a in angles if a is not None)
+        return "%d elements: %d without, %d > 45 deg, median %.0f deg" % (
+            len(angles), none, sum(1 for a in good if a > 45), good[len(good) // 2] if good else float("nan"))
+
+    s0 = common.stage_after(st, name, t_grow0)
+    if s0 is None:
+        return
+    out = []
+    for sgn in (1, -1):
+        ang = [angle(s0.cell_data["polarity"][e], (0, 0, 1)) for e, c in enumerate(s0.cells)
+               if sgn * sum(s0.points[i][2] for i in c) / len(c) > 0.9]
+        out.append("%s pole %s" % ("upper" if sgn > 0 else "lower", count(ang)))
+    rep.note(scene, "first growth stage (t = %.2f): %s" % (s0.time, "; ".join(out)))
+    faces, bv = boundary(st)
+    c, ev, ax = vtu.principal_axes([st.points[i] for i in bv])
+    s = [vtu._dot(vtu._sub(p, c), ax[0]) for p in st.points]
+    ends = {1: max(s), -1: -min(s)}
+    out = []
+    for sgn in (1, -1):
+        ang = [angle(st.cell_data["polarity"][e], ax[0]) for e, cell in enumerate(st.cells)
+               if sgn * sum(s[i] for i in cell) / len(cell) > 0.85 * ends[sgn]]
+        out.append("%s end %s" % ("+" if sgn > 0 else "-", count(ang)))
+    rep.note(scene, "last stage, beyond 0.85 L: %s" % "; ".join(out))
+    hist = []
+    for k in range(6):  # the stages nearest t_end - 1, t_end - 0.8, ... t_end
+        sk = common.stage_after(st, name, st.time - 1.0 + 0.2 * k - 0.05)
+        if sk is None:
+            break
+        fk, bk = boundary(sk)
+        ck, _, axk = vtu.principal_axes([sk.points[i] for i in bk])
+        rk = vtu.radial_profile(sk.points, fk, ck, axk[0], [k / 20.0 for k in range(-19, 20)])[2]
+        tk = vtu.radial_profile(sk.points, fk, ck, axk[0], [0.95, -0.95])[2]
+        # residual strain rate (Frobenius norm, volume mean) beyond 0.85 of
+        # each half-length and over the middle half of the length
+        sk_s = [vtu._dot(vtu._sub(p, ck), axk[0]) for p in sk.points]
+        hi_, lo_ = max(sk_s), -min(sk_s)
+        acc = {"tip": [0.0, 0.0], "mid": [0.0, 0.0]}
+        for e, cell in enumerate(sk.cells):
+            a = sum(sk_s[i] for i in cell) / len(cell)
+            where = "tip" if a > 0.85 * hi_ or -a > 0.85 * lo_ else "mid" if abs(a) < 0.5 * min(hi_, lo_) else None
+            if where:
+                w = sk.cell_data["volume"][e]
+                acc[where][0] += w * math.sqrt(sum(x * x for x in sk.cell_data["residual_strain_rate"][e]))
+                acc[where][1] += w
+        hist.append("%.1f: %.2f/%.2f (residual %.3f tips, %.3f middle)"
+                    % (sk.time - t_grow0, tk[0] / max(rk), tk[1] / max(rk),
+                       acc["tip"][0] / acc["tip"][1], acc["mid"][0] / acc["mid"][1]))
+    if hist:
+        rep.note(scene, "tip radius at 0.95 L / max (+/-) and residual strain rate (norm, volume mean) against "
+                 "the growth time: %s" % "; ".join(hist))
 
 
 def ellipsoid(rep, st, scene, min_aspect, flange_max=None):
@@ -86,15 +153,21 @@ def face_heights(rec, rmax, nrings=10):
 
 
 def fig13a_kpar(rep, run):
-    ellipsoid(rep, run("fig13a_kpar"), "fig13a kpar", 8.0)
+    st = run("fig13a_kpar")
+    ellipsoid(rep, st, "fig13a kpar", 8.0)
+    tip_frames(rep, st, "fig13a kpar", "fig13a_kpar")
 
 
 def fig13b_kpar(rep, run):
-    ellipsoid(rep, run("fig13b_kpar"), "fig13b kpar", 8.0)
+    st = run("fig13b_kpar")
+    ellipsoid(rep, st, "fig13b kpar", 8.0)
+    tip_frames(rep, st, "fig13b kpar", "fig13b_kpar")
 
 
 def fig13c_kpar(rep, run):
-    ellipsoid(rep, run("fig13c_kpar"), "fig13c kpar", 8.0, flange_max=1.15)
+    st = run("fig13c_kpar")
+    ellipsoid(rep, st, "fig13c kpar", 8.0, flange_max=1.15)
+    tip_frames(rep, st, "fig13c kpar", "fig13c_kpar")
 
 
 def fig13a_kper(rep, run):

@@ -28,7 +28,27 @@ def run_model(sprout, source_dir, outroot, name):
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         if done.returncode != 0:
             raise RuntimeError("%s failed (%d): %s" % (model, done.returncode, done.stderr[-2000:]))
-    return vtu.Stage(last_stage(outdir, name))
+    st = vtu.Stage(last_stage(outdir, name))
+    st.outdir = outdir
+    return st
+
+
+def stage_after(st, name, t):
+    """The first stage of st's run (st.outdir/name.pvd) whose time is > t,
+    read, or None if the run's directory lists none."""
+    pvd = os.path.join(st.outdir, name + ".pvd")
+    for d in ET.parse(pvd).getroot().iter("DataSet"):
+        if float(d.get("timestep")) > t + 1e-9:
+            return vtu.Stage(os.path.join(st.outdir, d.get("file")))
+    return None
+
+
+def read_run(outdir, name):
+    """The last stage already in outdir (a run made by hand, e.g. with
+    --param or --set), read."""
+    st = vtu.Stage(last_stage(outdir, name))
+    st.outdir = outdir
+    return st
 
 
 REUSE = False
@@ -57,7 +77,8 @@ class Report:
 
 
 def main(scenes, argv):
-    """argv: SPROUT SOURCE_DIR OUTROOT [--reuse] [scene ...]"""
+    """argv: SPROUT SOURCE_DIR OUTROOT [--reuse] [scene ...]; a scene given
+    as NAME=DIR measures the last stage already in DIR (its NAME.pvd)."""
     global REUSE
     if len(argv) < 4:
         sys.exit("usage: %s SPROUT SOURCE_DIR OUTROOT [--reuse] [SCENE ...]\nscenes: %s"
@@ -67,13 +88,16 @@ def main(scenes, argv):
     if "--reuse" in rest:
         REUSE = True
         rest.remove("--reuse")
-    chosen = rest or list(scenes)
-    for s in chosen:
+    chosen = [s.partition("=") for s in rest] or [(s, "", "") for s in scenes]
+    for s, _, _ in chosen:
         if s not in scenes:
             sys.exit("unknown scene %s (known: %s)" % (s, " ".join(scenes)))
     rep = Report()
-    for s in chosen:
-        scenes[s](rep, lambda name: run_model(sprout, source_dir, outroot, name))
+    for s, _, given in chosen:
+        if given:
+            scenes[s](rep, lambda name, d=given: read_run(d, name))
+        else:
+            scenes[s](rep, lambda name: run_model(sprout, source_dir, outroot, name))
     if rep.failures:
         print("%d check(s) failed" % rep.failures)
         sys.exit(1)
