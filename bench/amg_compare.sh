@@ -6,7 +6,10 @@
 # (OMP_NUM_THREADS=1), REPS fresh setups per configuration, medians.
 # usage: bench/amg_compare.sh [BUILD_PETSC [RES:REPS ...]]   (default 11:3 22:1)
 #   (BUILD_PETSC: a build with -DSPROUT_PETSC=ON, default build-petsc)
-# Writes bench/results/amg_compare.csv and prints it as a markdown table.
+# Environment: AMG_METHODS (default "sprout gamg hypre"; BoomerAMG's solve
+# at 10^6 vertices would take hours), AMG_CSV (default
+# bench/results/amg_compare.csv).
+# Writes AMG_CSV and prints it as a markdown table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${1:-build-petsc}
@@ -14,12 +17,13 @@ shift $(( $# >= 1 ? 1 : 0 ))
 SPECS=("$@")
 [ ${#SPECS[@]} -gt 0 ] || SPECS=(11:3 22:1)
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
-csv=bench/results/amg_compare.csv
+csv=${AMG_CSV:-bench/results/amg_compare.csv}
+read -r -a METHODS <<< "${AMG_METHODS:-sprout gamg hypre}"
 echo "method,ranks,resolution,vertices,nu,setup_s,iterations,solve_s,solver_mib,peak_mib" > "$csv"
 for spec in "${SPECS[@]}"; do
   r=${spec%%:*} REPS=${spec##*:}
   for nu in 0.3 0.45; do
-    for m in sprout gamg hypre; do
+    for m in "${METHODS[@]}"; do
       "$B/sprout" script bench/amg_compare.lua "$r" "$nu" "$m" "$REPS" | tee -a "$csv"
     done
   done
