@@ -389,8 +389,12 @@ typedef struct sprout_step_stats {
                             (CHOLMOD's peak use, or the AMG hierarchy), MiB */
     int symbolic;        /* 1 if the symbolic analysis was redone */
     int vertices, elements;  /* after the step (and any refinement) */
-    int elements_before, edges_split, edges_collapsed; /* refinement, if on */
+    int elements_before;     /* at the step's start (before any refinement) */
+    int edges_split, edges_collapsed; /* refinement, if on */
     int threads;         /* threads the step's parallel loops used (option threads) */
+    int elements_assembled; /* elements this process assembled into the elastic system:
+                               all of them, except with solver=petsc on more than one
+                               MPI rank, where each rank assembles its own share */
 } sprout_step_stats;
 
 /* One growth step t -> t + dt (dt from option `dt`). On failure the mesh is

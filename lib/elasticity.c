@@ -14,6 +14,7 @@
  * distorts the body at O(w^2) per step (docs/formulation-notes.md).
  * Deterministic (no random choices).
  */
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +22,7 @@
 #include "element.h"
 #include "elasticity.h"
 #include "parallel.h"
+#include "solver_petsc.h"
 
 /* Lame's constants of (E, nu) */
 SP_INLINE void lame(double E, double nu, double *lam, double *mu)
@@ -408,6 +410,7 @@ typedef struct assembly {
     const double *eps;
     double E0, nu;
     int nq;
+    int split, e0, e1; /* assemble only the elements [e0, e1) (this MPI rank's) */
 } assembly;
 
 /* A linear tet none of whose dofs is pinned, added straight into the
@@ -451,6 +454,8 @@ static int assemble_element(void *ud, int e)
     const sprout_mesh *m = as->m;
     sp_elem_eval ev;
     double Ke[18 * 18], fe[18];
+    if (as->split && (e < as->e0 || e >= as->e1))
+        return 0; /* another rank's */
     if (sp_geom_eval(as->geom, m, e, &ev))
         return 1;
     double E = m->young && !isnan(m->young[e]) ? m->young[e] : as->E0;
@@ -479,6 +484,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     double t0 = sp_now();
     unsigned char *pin = calloc((size_t)n, 1);
     double *f = calloc((size_t)n, sizeof *f);
+    unsigned char *rows = NULL;
     memset(res, 0, sizeof *res);
     if (!pin || !f) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
@@ -522,22 +528,56 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
                 pin[sv->pins[k]] = 1;
         }
     }
+    /* solver=petsc on more than one rank: each rank assembles its own
+     * elements (lib/solver_petsc.c), after checking that the ranks'
+     * replicas agree on what the matrix is made from */
+    int v0 = 0, v1 = m->nv, e0 = 0, e1 = m->ne, split = 0;
+    res->assembled = m->ne;
+    if (SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_PETSC) {
+        int nranks = sp_petsc_share(ctx, m->nv, m->ne, &v0, &v1, &e0, &e1);
+        if (nranks < 0) {
+            rc = SPROUT_ESOLVE;
+            goto done;
+        }
+        if (nranks > 1) {
+            split = 1;
+            const double *arr[3] = {m->x, eps, m->young};
+            size_t len[3] = {(size_t)3 * m->nv, (size_t)9 * nq * m->ne, (size_t)m->ne};
+            if ((rc = sp_petsc_check_replicas(ctx, "elastic", n, 3, arr, len)))
+                goto done;
+            if (!(rows = calloc((size_t)m->nv, 1))) {
+                rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
+                goto done;
+            }
+            memset(rows + v0, 1, (size_t)(v1 - v0));
+            res->assembled = e1 - e0;
+            for (size_t k = (size_t)m->type * e0; k < (size_t)m->type * e1; k++)
+                rows[m->conn[k]] = 1;
+        }
+    }
     if ((rc = sp_linsys_setup(ctx, ls, m, 3, &res->symbolic)))
         goto done;
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
     assembly as = {m, pat, geom, vals, f, pin, eps, SP_OPT(ctx, SP_OPT_YOUNG),
-                   SP_OPT(ctx, SP_OPT_POISSON), nq};
+                   SP_OPT(ctx, SP_OPT_POISSON), nq, split, e0, e1};
     int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    if (split) { /* every rank stops at the same element, or none does */
+        bad = sp_petsc_min(bad < 0 ? INT_MAX : bad);
+        bad = bad == INT_MAX ? -1 : bad;
+    }
     if (bad >= 0) {
         rc = sp_error(ctx, SPROUT_EINVAL, "element %d is inverted or degenerate (volume %g)", bad,
                       sp_element_volume(m, bad));
         goto done;
     }
-    /* pinned dofs: identity rows, zero right-hand side */
+    /* pinned dofs: identity rows (set by the rank owning the row when the
+     * ranks' shares are summed), zero right-hand side */
     for (int d = 0; d < n; d++)
-        if (pin[d])
+        if (pin[d] && (!split || (d / 3 >= v0 && d / 3 < v1)))
             *sp_pattern_diag(pat, vals, d) = 1.0;
+    if (split && (rc = sp_petsc_sum(ctx, f, n)))
+        goto done;
     double t1 = sp_now();
     res->t_assembly = t1 - t0;
     /* initial guess: the energy-optimal combination of the last few steps'
@@ -546,7 +586,12 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     sp_solver *sv = ctx->solver;
     if (user)
         sv->nhist = 0;
-    galerkin_guess(pat, vals, f, sv, n, u);
+    if (!split)
+        galerkin_guess(pat, vals, f, sv, n, u);
+    else if (sv->n_prev == n && sv->nhist > 0) /* this rank holds a share of the matrix only */
+        memcpy(u, sv->hist[0], (size_t)n * sizeof *u); /* the previous increment */
+    else
+        memset(u, 0, (size_t)n * sizeof *u);
     for (int d = 0; d < n; d++)
         if (pin[d])
             u[d] = 0;
@@ -554,7 +599,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     int stale = SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE;
     sp_solve_opts so = {SP_OPT(ctx, SP_OPT_TOLERANCE), stale, (int)SP_OPT(ctx, SP_OPT_REFACTOR_ITERATIONS),
                         (int)SP_OPT(ctx, SP_OPT_AMG_REFRESH_ITERATIONS), sp_use_amg(ctx, m), m->x,
-                        pin, m->young, m->young ? (size_t)m->ne : 0, {as.E0, as.nu}};
+                        pin, m->young, m->young ? (size_t)m->ne : 0, {as.E0, as.nu}, rows};
     if ((rc = sp_linsys_solve(ctx, ls, f, u, &so, &si)))
         goto done;
     res->relres = si.relres;
@@ -580,6 +625,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
 done:
     free(pin);
     free(f);
+    free(rows);
     return rc;
 }
 
@@ -609,7 +655,8 @@ int sp_elastic_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
         goto done;
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
-    assembly as = {&view, pat, &geom, vals, f, in->pinned, eps, in->param[0], in->param[1], nq};
+    assembly as = {&view, pat,          &geom,        vals, f, in->pinned,
+                   eps,   in->param[0], in->param[1], nq,   0, 0,          0};
     int bad = sp_pattern_foreach(pat, assemble_element, &as);
     if (bad >= 0) {
         rc = sp_error(ctx, SPROUT_EINVAL, "the saved elastic preconditioner: element %d is "

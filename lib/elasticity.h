@@ -8,6 +8,7 @@
 typedef struct sp_elastic_result {
     double t_assembly, t_factor, t_solve, relres;
     int symbolic, factorized, iterations;
+    int assembled; /* elements this rank assembled (all, unless split across MPI ranks) */
 } sp_elastic_result;
 
 /* Solve for the displacement increment u (3*nv) minimising

@@ -232,11 +232,13 @@ static void stats_line(run_state *rs, const sprout_mesh *m, const sprout_step_st
             "\"interaction\": %.6g, \"diffusion\": %.6g, \"assembly\": %.6g, \"factor\": %.6g, "
             "\"solve\": %.6g, \"refine\": %.6g, \"output\": %.6g, \"total\": %.6g, "
             "\"residual\": %.3g, \"symbolic\": %d, \"factorized\": %d, \"iterations\": %d, "
-            "\"edges_split\": %d, \"edges_collapsed\": %d, \"solver_mib\": %.1f}",
+            "\"edges_split\": %d, \"edges_collapsed\": %d, \"solver_mib\": %.1f, "
+            "\"elements_before\": %d, \"elements_assembled\": %d}",
             rs->nstats ? "," : "", m->step, m->t, s->vertices, s->elements, s->t_interaction,
             s->t_diffusion, s->t_assembly, s->t_factor, s->t_solve, s->t_refine, t_output,
             s->t_total + t_output, s->residual, s->symbolic, s->factorized, s->iterations,
-            s->edges_split, s->edges_collapsed, s->solver_mib);
+            s->edges_split, s->edges_collapsed, s->solver_mib, s->elements_before,
+            s->elements_assembled);
     rs->nstats++;
 }
 

@@ -49,6 +49,11 @@ typedef struct sp_solve_opts {
     const double *extra;
     size_t nextra;
     double param[2];
+    /* solver=petsc on more than one rank: the vertices whose block rows
+     * the values hold this rank's elements' contributions to (the values
+     * are this rank's share of the matrix, b the whole right-hand side),
+     * or NULL: the values are the whole matrix */
+    const unsigned char *rows;
 } sp_solve_opts;
 
 /* What the preconditioner in use was built from: the values the caller

@@ -1,19 +1,26 @@
 /*
  * solver_petsc.c: the linear solves on PETSc across MPI ranks (option
  * solver=petsc; solver_petsc.h). Phase 1 (docs/scale.md): every rank holds
- * the whole mesh and assembles the whole block matrix (the engine's own
- * threaded assembly); rank r gives PETSc the block rows of its vertex
- * range [v0, v1) in the pattern's own storage order, so that the COO
- * pattern is set once per topology and each solve passes a slice of the
- * values array without a copy. CG (true-residual norm, |b - A x| / |b|,
+ * the whole mesh; rank r owns the block rows of its vertex range [v0, v1).
+ * The elastic system is filled from each rank's elements: rank r
+ * assembles (the engine's own threaded assembly) only its share of the
+ * elements, a contiguous range of them, and gives PETSc the blocks of
+ * every row those elements touch, its own and its neighbours' (COO
+ * entries PETSc sums across ranks); the right-hand side is summed over
+ * the ranks. The diffusion systems, small, are assembled whole on every
+ * rank, and each gives PETSc a slice of its own rows' values without a
+ * copy. Either way the COO pattern is set once per topology. CG
+ * (true-residual norm, |b - A x| / |b|,
  * the serial solver's criterion) preconditioned by GAMG with the rigid-
  * body modes of the current positions as near-null space; the hierarchy
  * is kept across solves and rebuilt when a solve needs more iterations
  * than the renewal threshold, the discipline of the stale AMG in
  * solver.c. The solution is gathered back on every rank, so the replicas
  * of the model stay identical; before each solve the ranks compare a
- * hash of the matrix, right-hand side and positions, and a difference is
- * an error (a model that is not deterministic across ranks).
+ * hash of what they all compute alike (the diffusion matrix, right-hand
+ * side and positions; for elasticity the positions, target strains and
+ * moduli), and a difference is an error (a model that is not
+ * deterministic across ranks).
  *
  * PETSc is initialised lazily (PetscInitializeNoArguments) by the first
  * solve when the host has not done it (sprout_mpi_init, the CLI's call,
@@ -46,6 +53,13 @@ struct sp_petsc_sys {
     int fresh_its;             /* iterations of the last solve with a fresh hierarchy */
     int *counts, *displs;      /* dofs per rank, for the gather */
     size_t pc_bytes;           /* resident memory the last hierarchy added */
+    /* a matrix filled from this rank's elements (sp_solve_opts.rows): the
+     * pattern's blocks of the rows they touch, gathered into cv for
+     * MatSetValuesCOO (block k of the gather is pattern block cblk[k]) */
+    int split;
+    PetscCount ncoo_blocks;
+    int *cblk;
+    double *cv;
 };
 
 static void at_exit(void)
@@ -118,6 +132,8 @@ void sp_petsc_sys_destroy(sp_petsc_sys **ps)
     }
     free(s->counts);
     free(s->displs);
+    free(s->cblk);
+    free(s->cv);
     free(s);
     *ps = NULL;
 }
@@ -146,7 +162,16 @@ size_t sp_petsc_sys_bytes(const sp_petsc_sys *s)
         }                                                                                   \
     } while (0)
 
-static int sys_create(sprout_ctx *ctx, const sp_pattern *p, sp_petsc_sys **out)
+/* rank r's vertices (or elements): [nv r / size, nv (r + 1) / size), as
+ * even as integers allow */
+static void vertex_range(int nv, int r, int size, int *a, int *z)
+{
+    *a = (int)((long long)nv * r / size);
+    *z = (int)((long long)nv * (r + 1) / size);
+}
+
+static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const unsigned char *rows,
+                      sp_petsc_sys **out)
 {
     int rc = SPROUT_OK, rank, size;
     PetscInt *ci = NULL, *cj = NULL;
@@ -165,9 +190,9 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, sp_petsc_sys **out)
     s->nv = nv;
     s->bs = bs;
     s->n = p->n;
-    /* contiguous vertex ranges, as even as integers allow */
     for (int r = 0; r < size; r++) {
-        int a = (int)((long long)nv * r / size), z = (int)((long long)nv * (r + 1) / size);
+        int a, z;
+        vertex_range(nv, r, size, &a, &z);
         s->counts[r] = bs * (z - a);
         s->displs[r] = bs * a;
         if (r == rank) {
@@ -176,7 +201,29 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, sp_petsc_sys **out)
         }
     }
     int nl = bs * (s->v1 - s->v0);
-    PetscCount ncoo = (PetscCount)(p->rp[s->v1] - p->rp[s->v0]) * bb;
+    /* the COO entries: every block of the rows this rank's values fill */
+    s->split = rows != NULL;
+    PetscCount nblk = 0;
+    if (s->split) {
+        for (int v = 0; v < nv; v++)
+            if (rows[v])
+                nblk += p->rp[v + 1] - p->rp[v];
+        s->cblk = malloc((size_t)(nblk ? nblk : 1) * sizeof *s->cblk);
+        s->cv = malloc((size_t)(nblk ? nblk : 1) * bb * sizeof *s->cv);
+        if (!s->cblk || !s->cv) {
+            rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory for the PETSc matrix pattern");
+            goto fail;
+        }
+        PetscCount k = 0;
+        for (int v = 0; v < nv; v++)
+            if (rows[v])
+                for (int q = p->rp[v]; q < p->rp[v + 1]; q++)
+                    s->cblk[k++] = q;
+    } else {
+        nblk = p->rp[s->v1] - p->rp[s->v0];
+    }
+    s->ncoo_blocks = nblk;
+    PetscCount ncoo = nblk * bb;
     ci = malloc((size_t)(ncoo ? ncoo : 1) * sizeof *ci);
     cj = malloc((size_t)(ncoo ? ncoo : 1) * sizeof *cj);
     if (!ci || !cj) {
@@ -185,13 +232,16 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, sp_petsc_sys **out)
     }
     /* entry (i, k) of block q (row v, column ci[q]) is values[q bb + i bs + k] */
     PetscCount w = 0;
-    for (int v = s->v0; v < s->v1; v++)
+    for (int v = 0; v < nv; v++) {
+        if (s->split ? !rows[v] : v < s->v0 || v >= s->v1)
+            continue;
         for (int q = p->rp[v]; q < p->rp[v + 1]; q++)
             for (int i = 0; i < bs; i++)
-                for (int k = 0; k < bs; k++, w++) {
+                for (int c = 0; c < bs; c++, w++) {
                     ci[w] = (PetscInt)bs * v + i;
-                    cj[w] = (PetscInt)bs * p->ci[q] + k;
+                    cj[w] = (PetscInt)bs * p->ci[q] + c;
                 }
+    }
     PCHK(MatCreate(comm, &s->A));
     PCHK(MatSetSizes(s->A, nl, nl, p->n, p->n));
     PCHK(MatSetType(s->A, MATAIJ));
@@ -238,20 +288,20 @@ static uint64_t hash_doubles(uint64_t h, const double *v, size_t n)
     return h;
 }
 
-/* the ranks' replicas hold the same system (the model is deterministic) */
-static int check_replicas(sprout_ctx *ctx, const sp_pattern *p, const double *vals,
-                          const double *b, const double *coords)
+int sp_petsc_check_replicas(sprout_ctx *ctx, const char *what, int n, int narr,
+                            const double *const *arr, const size_t *len)
 {
-    int rank, size;
+    int rc = ensure_init(ctx), rank, size;
+    if (rc)
+        return rc;
     MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
     MPI_Comm_size(PETSC_COMM_WORLD, &size);
     if (size == 1)
         return SPROUT_OK;
-    uint64_t h = 0xcbf29ce484222325ULL ^ (uint64_t)p->n;
-    h = hash_doubles(h, vals, sp_pattern_nvalues(p));
-    h = hash_doubles(h, b, (size_t)p->n);
-    if (coords)
-        h = hash_doubles(h, coords, (size_t)3 * p->nv);
+    uint64_t h = 0xcbf29ce484222325ULL ^ (uint64_t)n;
+    for (int k = 0; k < narr; k++)
+        if (arr[k])
+            h = hash_doubles(h, arr[k], len[k]);
     uint64_t *all = malloc((size_t)size * sizeof *all);
     if (!all)
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
@@ -267,8 +317,39 @@ static int check_replicas(sprout_ctx *ctx, const sp_pattern *p, const double *va
                         "holds a different %s system of %d unknowns from rank 0's): every rank "
                         "must run the same deterministic model (no unseeded random numbers, "
                         "clocks or files that differ between ranks)",
-                        bad, p->bs == 3 ? "elastic" : "diffusion", p->n);
+                        bad, what, n);
     return SPROUT_OK;
+}
+
+int sp_petsc_share(sprout_ctx *ctx, int nv, int ne, int *v0, int *v1, int *e0, int *e1)
+{
+    int rank, size;
+    if (ensure_init(ctx))
+        return -1;
+    MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+    MPI_Comm_size(PETSC_COMM_WORLD, &size);
+    vertex_range(nv, rank, size, v0, v1);
+    vertex_range(ne, rank, size, e0, e1);
+    return size;
+}
+
+int sp_petsc_sum(sprout_ctx *ctx, double *x, int n)
+{
+    /* reduced on rank 0 and broadcast, so that every rank has the same
+     * bits (an all-reduce may add in a different order on each rank) */
+    int rank;
+    MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+    if (MPI_Reduce(rank ? x : MPI_IN_PLACE, x, n, MPI_DOUBLE, MPI_SUM, 0, PETSC_COMM_WORLD) ||
+        MPI_Bcast(x, n, MPI_DOUBLE, 0, PETSC_COMM_WORLD))
+        return sp_error(ctx, SPROUT_ESOLVE, "solver=petsc: MPI failed to sum a vector of %d", n);
+    return SPROUT_OK;
+}
+
+int sp_petsc_min(int v)
+{
+    int m = v;
+    MPI_Allreduce(&v, &m, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD);
+    return m;
 }
 
 /* one KSP solve from the guess in s->x; *its, *reason */
@@ -322,19 +403,30 @@ int sp_petsc_solve(sprout_ctx *ctx, sp_petsc_sys **sys, const sp_pattern *p, con
     int rc = ensure_init(ctx);
     if (rc)
         return rc;
-    if (*sys && ((*sys)->nv != p->nv || (*sys)->bs != p->bs))
+    if (*sys && ((*sys)->nv != p->nv || (*sys)->bs != p->bs || (*sys)->split != !!o->rows))
         sp_petsc_sys_destroy(sys);
     /* the matrix pattern and the solver objects count as setup */
     double t0 = sp_now();
-    if (!*sys && (rc = sys_create(ctx, p, sys)))
+    if (!*sys && (rc = sys_create(ctx, p, o->rows, sys)))
         return rc;
     info->t_factor += sp_now() - t0;
     sp_petsc_sys *s = *sys;
-    if ((rc = check_replicas(ctx, p, vals, b, o->coords)))
-        return rc;
+    if (!s->split) { /* a split system's caller checked what it assembles from */
+        const double *arr[3] = {vals, b, o->coords};
+        size_t len[3] = {sp_pattern_nvalues(p), (size_t)p->n, (size_t)3 * p->nv};
+        if ((rc = sp_petsc_check_replicas(ctx, p->bs == 3 ? "elastic" : "diffusion", p->n, 3,
+                                          arr, len)))
+            return rc;
+    }
     int bb = s->bs * s->bs, nl = s->bs * (s->v1 - s->v0), off = s->bs * s->v0;
     PetscScalar *a;
-    PCHK(MatSetValuesCOO(s->A, vals + (size_t)p->rp[s->v0] * bb, INSERT_VALUES));
+    if (s->split) {
+        for (PetscCount k = 0; k < s->ncoo_blocks; k++)
+            memcpy(s->cv + (size_t)k * bb, vals + (size_t)s->cblk[k] * bb, bb * sizeof *vals);
+        PCHK(MatSetValuesCOO(s->A, s->cv, INSERT_VALUES));
+    } else {
+        PCHK(MatSetValuesCOO(s->A, vals + (size_t)p->rp[s->v0] * bb, INSERT_VALUES));
+    }
     PCHK(VecGetArray(s->b, &a));
     memcpy(a, b + off, (size_t)nl * sizeof *a);
     PCHK(VecRestoreArray(s->b, &a));
@@ -487,6 +579,23 @@ void sp_petsc_sys_destroy(sp_petsc_sys **sys)
     if (sys)
         *sys = NULL;
 }
+
+int sp_petsc_check_replicas(sprout_ctx *ctx, const char *what, int n, int narr,
+                            const double *const *arr, const size_t *len)
+{
+    return SPROUT_OK;
+}
+
+int sp_petsc_share(sprout_ctx *ctx, int nv, int ne, int *v0, int *v1, int *e0, int *e1)
+{
+    *v0 = *e0 = 0;
+    *v1 = nv;
+    *e1 = ne;
+    return 1;
+}
+
+int sp_petsc_sum(sprout_ctx *ctx, double *x, int n) { return SPROUT_OK; }
+int sp_petsc_min(int v) { return v; }
 
 size_t sp_petsc_sys_bytes(const sp_petsc_sys *sys) { return 0; }
 

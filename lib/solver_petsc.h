@@ -2,11 +2,12 @@
  * solver_petsc.h: the PETSc backend of the linear solves (option
  * solver=petsc, a build with -DSPROUT_PETSC=ON). Phase 1 of running past
  * one machine: the mesh and the model are replicated on every MPI rank,
- * every rank assembles the same block matrix, and the algebra is
- * distributed: each rank hands PETSc the block rows of its own vertex
- * range (MatSetPreallocationCOO once per topology, MatSetValuesCOO every
- * solve), CG + GAMG with the rigid-body modes as near-null space solves,
- * and the solution is gathered back on every rank. docs/scale.md.
+ * and the algebra is distributed: each rank owns the block rows of its
+ * vertex range and fills the elastic matrix from its own elements
+ * (MatSetPreallocationCOO once per topology, MatSetValuesCOO every solve;
+ * PETSc sums the entries of rows shared with other ranks), CG + GAMG with
+ * the rigid-body modes as near-null space solves, and the solution is
+ * gathered back on every rank. docs/scale.md.
  *
  * In a build without PETSc the same functions exist: sp_petsc_available()
  * is 0, and asking for the backend is an error that says how to get it.
@@ -38,6 +39,21 @@ const char *sp_petsc_get_options(void);
 int sp_petsc_solve(sprout_ctx *ctx, sp_petsc_sys **sys, const sp_pattern *pat,
                    const double *vals, const double *b, double *x, const sp_solve_opts *o,
                    sp_solve_info *info);
+/* The split of an assembly across the ranks: this rank's vertex range
+ * [*v0, *v1) (its block rows) and element range [*e0, *e1) (the elements
+ * it assembles), each as even as integers allow. Returns the number of
+ * ranks (1: nothing to split; always 1 in a build without PETSc), or -1
+ * when PETSc fails to initialise (the error is on ctx). */
+int sp_petsc_share(sprout_ctx *ctx, int nv, int ne, int *v0, int *v1, int *e0, int *e1);
+/* x (n doubles) summed over the ranks, the same bits on every rank */
+int sp_petsc_sum(sprout_ctx *ctx, double *x, int n);
+/* the least of v over the ranks (every rank must call it) */
+int sp_petsc_min(int v);
+/* The replica check: the ranks hash the narr arrays (arr[k] of len[k]
+ * doubles; NULL ones skipped) and compare; a difference is an error
+ * naming the rank and the system (`what`, of n unknowns). */
+int sp_petsc_check_replicas(sprout_ctx *ctx, const char *what, int n, int narr,
+                            const double *const *arr, const size_t *len);
 /* drop the PETSc objects of a pattern (the topology changed) */
 void sp_petsc_sys_destroy(sp_petsc_sys **sys);
 /* bytes PETSc holds for the system on this rank (matrix and hierarchy) */

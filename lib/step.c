@@ -398,6 +398,8 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     st.residual = er.relres;
     st.factorized = er.factorized;
     st.iterations = er.iterations;
+    st.elements_assembled = er.assembled;
+    st.elements_before = m->ne;
     st.solver_mib = (double)sp_linsys_bytes(solver->elastic) / (1024.0 * 1024.0);
     st.symbolic = er.symbolic;
 
@@ -463,13 +465,12 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     /* 9. refinement and elision (tetrahedra), after the move */
     if (SP_OPT(ctx, SP_OPT_REFINE) != 0 || SP_OPT(ctx, SP_OPT_ELIDE) != 0) {
         double t3 = sp_now();
-        int nsplit = 0, ncoll = 0, ne0 = m->ne;
+        int nsplit = 0, ncoll = 0;
         if (SP_OPT(ctx, SP_OPT_REFINE) != 0 && (rc = sprout_mesh_refine(ctx, m, &nsplit)))
             goto refine_failed;
         if (SP_OPT(ctx, SP_OPT_ELIDE) != 0 && (rc = sprout_mesh_elide(ctx, m, &ncoll)))
             goto refine_failed;
         st.t_refine = sp_now() - t3;
-        st.elements_before = ne0;
         st.edges_split = nsplit;
         st.edges_collapsed = ncoll;
     }

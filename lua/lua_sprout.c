@@ -1874,7 +1874,7 @@ static int m_stats(lua_State *L)
 {
     sprout_step_stats s;
     sprout_last_stats(get_ctx(L), &s);
-    lua_createtable(L, 0, 12);
+    lua_createtable(L, 0, 21);
 #define F(name)                       \
     lua_pushnumber(L, s.name);        \
     lua_setfield(L, -2, #name);
@@ -1897,6 +1897,10 @@ static int m_stats(lua_State *L)
     lua_setfield(L, -2, "edges_collapsed");
     lua_pushinteger(L, s.threads);
     lua_setfield(L, -2, "threads");
+    lua_pushinteger(L, s.elements_before);
+    lua_setfield(L, -2, "elements_before");
+    lua_pushinteger(L, s.elements_assembled);
+    lua_setfield(L, -2, "elements_assembled");
     return 1;
 }
 

@@ -21,4 +21,12 @@ nstages=$(ls "$work/serial/$name"-*.vtu | wc -l)
 nlines=$(grep -o 'stage *[0-9]* *t=' "$work/petsc.log" | wc -l)
 [ "$nlines" -eq "$nstages" ] || { echo "$nlines stage lines on stdout for $nstages stages (rank 0 alone prints)" >&2; exit 1; }
 grep -q '"iterations"' "$work/petsc/stats.json" || { echo "no stats from rank 0" >&2; exit 1; }
+# rank 0 assembled its own share of the elements, [0, ne/NP), in every step
+# that solved (0: a step with no growth to solve for), not all of them
+grep '"elements_assembled"' "$work/petsc/stats.json" |
+  sed 's/.*"step": \([0-9]*\).*"elements": \([0-9]*\).*"elements_before": \([0-9]*\).*"elements_assembled": \([0-9]*\).*/\1 \3 \4/' |
+  awk -v np="$np" '{ ne = $2; a = $3; share = int(ne / np)
+         if (a != 0 && a != share) { printf "step %d: rank 0 assembled %d of %d elements, its share is %d\n", $1, a, ne, share; bad = 1 }
+         if (a > 0) solved++ }
+       END { if (!solved) { print "no step assembled anything"; bad = 1 }; exit bad }' >&2
 "$sprout" script "$here/compare_series.lua" "$last" "$work/petsc/$(basename "$last")" "$tol"
