@@ -49,23 +49,34 @@ table.sort(resolutions)
 
 -- each mesh's error and assembly time (sprout's AMG; any of the three
 -- reaches the same answer to the tolerance 1e-8)
-local err, asm = {}, {}
-local ef = assert(io.open(out .. "/amg_error.csv", "w"))
-ef:write("resolution,vertices,error,assembly_s\n")
+-- (kept in OUTDIR/amg_error.csv: a resolution already there is not run
+-- again; delete the file to measure afresh)
+local err, asm, nverts = {}, {}, {}
+local epath = out .. "/amg_error.csv"
+if io.open(epath) then
+  for _, r in ipairs(rows(epath)) do err[r.resolution], asm[r.resolution], nverts[r.resolution] = r.error, r.assembly_s, r.vertices end
+end
 sprout.options { dt = 0.1, poisson = 0.3, solver = "stale", preconditioner = "amg", growth_mode = "linear" }
 local g = function(r) return r * r end
 for _, res in ipairs(resolutions) do
+  if err[res] then goto next end
   local m = sprout.sphere { radius = 1, resolution = res }
   m:step(function(m) exact.set_growth(m, g) end)
   local u = {}
   for i = 1, m:nvertices() do u[i] = { m:displacement_rate(i) } end
   err[res] = exact.error_of(m, u, exact.exact_u(g, 0.3))
-  asm[res] = m:stats().t_assembly
-  ef:write(string.format("%d,%d,%.6e,%.4f\n", res, m:nvertices(), err[res], asm[res]))
-  print(string.format("resolution %d: %d vertices, error %.4e, assembly %.3f s", res, m:nvertices(), err[res], asm[res]))
+  asm[res], nverts[res] = m:stats().t_assembly, m:nvertices()
+  print(string.format("resolution %d: %d vertices, error %.4e, assembly %.3f s", res, nverts[res], err[res], asm[res]))
   m, u = nil, nil
   collectgarbage()
+  ::next::
 end
+local ef = assert(io.open(epath, "w"))
+ef:write("resolution,vertices,error,assembly_s\n")
+local all = {}
+for res in pairs(err) do all[#all + 1] = res end
+table.sort(all)
+for _, res in ipairs(all) do ef:write(string.format("%d,%d,%.6e,%.4f\n", res, nverts[res], err[res], asm[res])) end
 ef:close()
 
 local series = {}
