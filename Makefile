@@ -7,7 +7,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 # run where they are built; NATIVE=OFF gives a portable one
 NATIVE ?= ON
 
-.PHONY: all deps build demo test test-sanitize test-petsc bench install clean
+.PHONY: all deps build demo test test-sanitize test-petsc test-petsc-sanitize bench install clean
 
 all: build
 
@@ -41,6 +41,14 @@ test-petsc:
 	cmake --build $(BUILD)-petsc -j$(JOBS)
 	cd $(BUILD)-petsc && ctest --output-on-failure -j$(JOBS) -R '^petsc_|api_misuse'
 
+# The same MPI tests under AddressSanitizer + UBSan (leak reports off:
+# OpenMPI's own allocations at exit would drown sprout's).
+test-petsc-sanitize:
+	@bash .ci/deps.sh petsc
+	cmake -S . -B $(BUILD)-petsc-asan -DCMAKE_BUILD_TYPE=Debug -DSPROUT_SANITIZE=ON -DSPROUT_PETSC=ON
+	cmake --build $(BUILD)-petsc-asan -j$(JOBS)
+	cd $(BUILD)-petsc-asan && ASAN_OPTIONS=detect_leaks=0 ctest --output-on-failure -j$(JOBS) -R '^petsc_'
+
 bench: build
 	bash bench/run_step_bench.sh
 
@@ -54,4 +62,4 @@ install: deps
 	cmake --install $(BUILD)-install
 
 clean:
-	rm -rf $(BUILD) $(BUILD)-asan $(BUILD)-install $(BUILD)-petsc
+	rm -rf $(BUILD) $(BUILD)-asan $(BUILD)-install $(BUILD)-petsc $(BUILD)-petsc-asan
