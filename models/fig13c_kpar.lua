@@ -13,7 +13,7 @@
 -- into knobs: section radius at 95% of the half-length 0.44 of the largest).
 -- At T = 2.5 the tips measure 0.13-0.25 with dt 0.025-0.1, refine_length
 -- 0.4-0.8, resolution 3-5 or no elision; at T = 3 the same changes scatter
--- them over 0.15-0.59 with no trend (docs/scenes.md, "What still falls
+-- them over 0.14-0.59 with no trend (docs/scenes.md, "What still falls
 -- short"): no setting of the model keeps them pointed to T = 3.
 -- Options: dt 0.1, stop 4.5 (20 set-up + 25 growth steps), exponential, nu 0.3.
 -- Refinement: refine = 1, refine_length 0.8 (split edges longer than 0.8, current

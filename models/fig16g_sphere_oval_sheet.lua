@@ -19,7 +19,7 @@
 -- outline 1.87 (0.117 of the width), at the rim 1.86; outline 0.034 from its
 -- best-fit ellipse (the ends are more pointed than an ellipse's). Inside
 -- thickness 1.87-1.89 with dt 0.05 or refine_length 0.8. Grown to T = 3.5:
--- thickness / width 0.117 (inside 0.086), 46,037 tets, 5.1 s user CPU.
+-- thickness / width 0.117 (inside 0.086), 46,037 tets, 4.6 s user CPU.
 -- Cost: 3,480 -> 20,256 tets (4,550 vertices), 50 steps, 2.9 s user CPU
 -- (median of 3; 2.5 s without the fold); min quality 0.175 (step 44,
 -- tests/lua/refined_scenes.lua).
