@@ -18,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <lauxlib.h>
 #include <lua.h>
@@ -377,8 +378,33 @@ static int dispatch(int argc, char **argv);
 
 /* Under an MPI launcher (a build with PETSc) every rank runs the same
  * command; rank 0 alone prints and writes (sprout_mpi_init). */
+/* A large mesh's first step touches gigabytes of fresh memory, and every
+ * 4 KiB page of it costs a page fault: glibc's malloc can hand out
+ * transparent huge pages instead (its tunable glibc.malloc.hugetlb=1,
+ * read only when a process starts), which on the 266k-vertex sphere cuts
+ * the page faults 35x and the CPU time of a 4-step run by a third
+ * (bench/README.md section 9). So the CLI starts itself again, once, with
+ * that tunable when GLIBC_TUNABLES is not set at all; a value the user
+ * set (even an empty one) is kept, and a run under valgrind (whose
+ * preload would not follow the new image) is left alone. */
+static void with_huge_pages(char **argv)
+{
+#ifdef __GLIBC__
+    const char *pre = getenv("LD_PRELOAD");
+    if (getenv("GLIBC_TUNABLES") || (pre && strstr(pre, "vgpreload")))
+        return;
+    if (setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1))
+        return;
+    execv("/proc/self/exe", argv);
+    unsetenv("GLIBC_TUNABLES"); /* no restart: go on as we are */
+#else
+    (void)argv;
+#endif
+}
+
 int main(int argc, char **argv)
 {
+    with_huge_pages(argv);
     if (sprout_mpi_init() != SPROUT_OK) {
         fprintf(stderr, "sprout: PETSc and MPI failed to initialise\n");
         return 1;

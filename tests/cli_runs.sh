@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `sprout run` with model parameters (--params, --param, --set, --sweep),
-# user errors without sprout's own traceback, and the progress line: drawn
-# on a terminal, absent from a pipe.
+# user errors without sprout's own traceback, the progress line (drawn on
+# a terminal, absent from a pipe) and the restart with huge pages.
 # usage: cli_runs.sh SPROUT SOURCE_DIR
 set -u
 SPROUT=$1
@@ -122,6 +122,39 @@ if command -v script >/dev/null; then
 else
   bad "progress_tty: script(1) is not installed"
 fi
+
+# huge pages: from a plain environment the CLI runs with glibc's malloc
+# handing out transparent huge pages (GLIBC_TUNABLES=glibc.malloc.hugetlb=1,
+# by restarting itself once), and a large mesh's memory is in them; a
+# GLIBC_TUNABLES the user set is kept as it is
+cat > thp.lua <<'EOM'
+print("tunables=" .. tostring(os.getenv("GLIBC_TUNABLES")))
+local m = sprout.sphere { radius = 1, resolution = 14 }
+m:step(function(m) m:field("KPAR"):fill(1) end)
+for l in io.lines("/proc/self/smaps_rollup") do
+  local kb = l:match("^AnonHugePages:%s+(%d+)")
+  if kb then print("hugekb=" .. kb) end
+end
+EOM
+env -i PATH=/usr/bin:/bin "$SPROUT" script thp.lua >thp1.out 2>&1
+env -i PATH=/usr/bin:/bin GLIBC_TUNABLES=glibc.malloc.check=0 "$SPROUT" script thp.lua >thp2.out 2>&1
+env -i PATH=/usr/bin:/bin GLIBC_TUNABLES= "$SPROUT" script thp.lua >thp3.out 2>&1
+thp=$(sed -n 's/.*\[\(.*\)\].*/\1/p' /sys/kernel/mm/transparent_hugepage/enabled 2>/dev/null)
+huge1=$(sed -n 's/^hugekb=//p' thp1.out) huge3=$(sed -n 's/^hugekb=//p' thp3.out)
+if grep -qx 'tunables=glibc.malloc.hugetlb=1' thp1.out && grep -qx 'tunables=glibc.malloc.check=0' thp2.out \
+   && grep -qx 'tunables=' thp3.out; then ok huge_pages_tunable
+else bad huge_pages_tunable; cat thp1.out thp2.out thp3.out; fi
+case "$thp" in
+  madvise|always)
+    # madvise (Debian's default): only the tunable gives huge pages
+    if [ "${huge1:-0}" -gt 20000 ] && { [ "$thp" = always ] || [ "${huge3:-1}" -eq 0 ]; }; then
+      ok "huge_pages_used (THP $thp: ${huge1} KiB in huge pages, ${huge3} KiB without the tunable)"
+    else bad "huge_pages_used (THP $thp: ${huge1:-none} KiB with the tunable, ${huge3:-none} without)"; fi ;;
+  never)
+    if [ "${huge1:-1}" -eq 0 ]; then ok "huge_pages_used (THP never on this machine: none used)"
+    else bad "huge_pages_used: THP is never, yet ${huge1:-none} KiB"; fi ;;
+  *) bad "huge_pages_used: no /sys/kernel/mm/transparent_hugepage/enabled" ;;
+esac
 
 echo "$pass passed, $fails failed"
 [ "$fails" -eq 0 ]
