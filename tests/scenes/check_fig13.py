@@ -112,9 +112,12 @@ def fig13a_kper(rep, run):
     # the dent: each face's highest ring above its centre, relative to the thickness
     rep.check(scene, "upper pole dent / thickness", (max(up) - up[0]) / thick, lo=0.12)
     rep.check(scene, "lower pole dent / thickness", (low[0] - min(low)) / thick, lo=0.12)
+    # the mesh's waves (models/meshes/README.md): on the cubic-lattice
+    # sphere the rim's four-fold harmonic was 0.0145, the faces' 0.0077 /
+    # 0.0071 of the thickness; on the 24-fold ball 0.0003, 0.0013 / 0.0025
     hs = rim_harmonics(rec)
     rep.note(scene, "rim radius harmonics k=1..8 / mean: %s" % " ".join("%.4f" % x for x in hs[1:]))
-    rep.check(scene, "four-fold rim harmonic / mean radius", hs[4], hi=0.03, fmt="%.4f")
+    rep.check(scene, "four-fold rim harmonic / mean radius", hs[4], hi=0.005, fmt="%.4f")
     for side in (1, -1):
         ang = [a for r, h, a in rec if 0.3 * R < r < 0.8 * R and side * h > 0]
         hts = [side * h for r, h, a in rec if 0.3 * R < r < 0.8 * R and side * h > 0]
@@ -122,7 +125,11 @@ def fig13a_kper(rep, run):
         rep.note(scene, "%s face height (0.3-0.8 R) harmonics k=1..8 / thickness: %s"
                  % ("upper" if side > 0 else "lower", " ".join("%.4f" % (x / thick) for x in fh[1:])))
         rep.check(scene, "four-fold %s face height harmonic / thickness" % ("upper" if side > 0 else "lower"),
-                  fh[4] / thick, hi=0.03, fmt="%.4f")
+                  fh[4] / thick, hi=0.005, fmt="%.4f")
+        # unstructured balls (no symmetry) grow lower waves here instead:
+        # a three-fold of 0.048 / 0.045 of the thickness measured on one
+        rep.check(scene, "largest %s face height harmonic k=1..8 / thickness" % ("upper" if side > 0 else "lower"),
+                  max(fh[1:]) / thick, hi=0.02, fmt="%.4f")
 
 
 def fig13b_kper(rep, run):
@@ -142,15 +149,21 @@ def fig13b_kper(rep, run):
     hpole = vtu._dot(vtu._sub(st.points[top], c), n)
     rim_h = min(h for r, h, a in rec if r > 0.8 * R)
     floor = max(h for r, h, a in rec if r < 0.1 * R) - hpole
-    rep.check(scene, "width / height", 2 * R / height, lo=2.0)
+    # 1.8: the round cups grown on the meshes tried measured 1.87-2.07
+    # (docs/scenes.md); the square one 2.32, its corners adding 4% to R
+    rep.check(scene, "width / height", 2 * R / height, lo=1.8)
     rep.check(scene, "source below the rim top / height (cup depth)", (hpole - rim_h) / height, lo=0.5)
     # a disc has the source on its outer face (floor 0: 0.02 measured on
     # fig13a kper's disc); a cup has it inside, on a floor far thinner than
     # the cup is high
     rep.check(scene, "floor thickness beyond the source / height (a cup)", floor / height, lo=0.1, hi=0.35)
+    # a round rim: the square one of the cubic-lattice sphere had a
+    # four-fold harmonic of 0.039, the oval ones of unstructured balls a
+    # two-fold of 0.047-0.29; the 24-fold ball seeds neither
     hs = rim_harmonics(rec)
     rep.note(scene, "rim radius harmonics k=1..8 / mean: %s" % " ".join("%.4f" % x for x in hs[1:]))
-    rep.check(scene, "four-fold rim harmonic / mean radius", hs[4], hi=0.05, fmt="%.4f")
+    rep.check(scene, "four-fold rim harmonic / mean radius", hs[4], hi=0.01, fmt="%.4f")
+    rep.check(scene, "largest rim harmonic k=1..8 / mean radius", max(hs[1:]), hi=0.025, fmt="%.4f")
 
 
 def widths(st, bv, dirs):
