@@ -1,6 +1,12 @@
 -- fig13a (kper): anisotropic growth of a sphere, POL source and sink in small polar caps, no decay (paper Fig. 13a).
 -- Shows: an indented disc (both poles dented below the faces around them).
--- Start: unit sphere, resolution 3 (387 vertices, 1,536 tets).
+-- Start: the 24-fold ball (models/meshes/README.md): 24 copies of one gmsh
+-- sector of the unit ball turned about z, 2,703 vertices, 13,368 tets,
+-- built by ball24() at the end of this file. On the cubic-lattice sphere
+-- (resolution 3, 387 vertices) the faces and rim carried its four-fold
+-- pattern (face height harmonic 0.0077 / 0.0071 of the thickness, rim 0.0145
+-- of the radius); on an unstructured gmsh ball a three-fold one (faces
+-- 0.048 / 0.045); this mesh seeds only 24-fold waves (docs/scenes.md).
 -- Set-up phase, t < 2: POL +ORG on the vertices within 0.55 of the upper pole,
 -- -ORG within 0.55 of the lower, clamped to a cone of values (1 - 0.25 d/0.55
 -- and 0.25 d/0.55, d the distance from the pole), D 10 (with D 1 the profile is
@@ -9,18 +15,23 @@
 -- the pole. With flat clamped caps (depth 0.15) those elements had none,
 -- grew isotropically and filled the dents: 0.08 of the thickness deep,
 -- invisible; with single pole vertices the dents are deep (0.22 / 0.16)
--- but the lattice shows through as a cross of ridges (four-fold face
+-- but the lattice showed through as a cross of ridges (four-fold face
 -- height harmonic 0.042 of the thickness, rim 0.032 of the radius).
 -- Growth: uniform kper = 1, kpar = 0, T = 2.5.
 -- Options: dt 0.1, stop 4.5 (20 set-up + 25 growth steps), exponential, nu 0.3.
 -- Refinement: refine = 1, refine_length 0.8 (split edges longer than 0.8, current
--- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
--- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
--- Measured (tests/scenes/check_fig13.py): thickness / diameter 0.145; each pole
--- 0.19 of the thickness (2.85) below the highest ring of its face; four-fold
--- harmonics: rim radius 0.015 of the mean, face heights 0.008 of the thickness.
--- Cost: 1,536 -> 55,824 tets (11,559 vertices), 45 steps, 26 s on a loaded
--- machine; min quality 0.231 (step 45) throughout.
+-- units), elide = 1, elide_ratio 2.5 (collapse the shortest edge of elements
+-- whose largest face > 2.5 x the smallest; fig13b kper's value, which needs it
+-- on this mesh; with 3 min quality here was 0.161; the default 10 let it fall
+-- to 0.05 on the lattice sphere).
+-- Measured (tests/scenes/check_fig13.py): thickness / diameter 0.163; the
+-- poles 0.23 (upper) and 0.17 (lower) of the thickness (3.10) below the
+-- highest ring of their face; four-fold harmonics: rim radius 0.0003 of the
+-- mean, face heights 0.0013 / 0.0025 of the thickness; the largest face
+-- harmonic k = 1..8 0.011 (two-fold).
+-- Cost: 13,368 -> 49,608 tets (10,188 vertices), 45 steps; 6.4 s of CPU
+-- (median of 3; the lattice sphere's model 4.1 s), 6.4-12 s wall on the
+-- loaded shared machine; min quality 0.169 (step 39) throughout.
 -- Run: build/sprout run models/fig13a_kper.lua -o /tmp/fig13a_kper
 local sprout = require "sprout"
 

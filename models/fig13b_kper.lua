@@ -1,21 +1,28 @@
 -- fig13b (kper): anisotropic growth of a sphere, POL source at the upper pole, decay, no sink (paper Fig. 13b).
 -- Shows: a cup (the upper pole, the source, sinks deep below the rim).
--- Start: unit sphere, resolution 3 (387 vertices, 1,536 tets).
+-- Start: the 24-fold ball (models/meshes/README.md): 24 copies of one gmsh
+-- sector of the unit ball turned about z, 2,703 vertices, 13,368 tets,
+-- built by ball24() at the end of this file. On the cubic-lattice sphere
+-- (resolution 3, 387 vertices) the rim grew square, four-fold harmonic of
+-- the rim radius 0.039 of the mean; on unstructured gmsh balls oval,
+-- two-fold 0.047-0.29 (docs/scenes.md); this mesh seeds only 24-fold waves.
 -- Set-up phase, t < 2: POL +ORG on the vertices within 0.55 of the upper pole,
 -- clamped to 1 - 0.25 d/0.55 (d the distance from the pole), D 1, decay 1; then
--- frozen. With a flat clamped cap (depth 0.15) the rim was visibly square
--- (four-fold harmonic of the rim radius 0.061 of the mean); the cone of
--- values gives 0.039.
+-- frozen. (With a flat clamped cap, depth 0.15, on the lattice sphere the rim
+-- was squarer still: 0.061.)
 -- Growth: uniform kper = 1, kpar = 0, T = 2.5.
 -- Options: dt 0.1, stop 4.5 (20 set-up + 25 growth steps), exponential, nu 0.3.
 -- Refinement: refine = 1, refine_length 0.8 (split edges longer than 0.8, current
--- units), elide = 1, elide_ratio 3 (collapse the shortest edge of elements whose
--- largest face > 3 x the smallest; the default 10 let min quality fall to 0.05).
--- Measured (tests/scenes/check_fig13.py): width / height 2.32; the source pole
--- 0.75 of the height above the rim, the cup's inner floor 0.74: a deep cup;
--- four-fold rim harmonic 0.039 of the mean radius.
--- Cost: 1,536 -> 59,990 tets (12,336 vertices), 45 steps, 30 s on a loaded
--- machine; min quality 0.129 (step 44) throughout.
+-- units), elide = 1, elide_ratio 2.5 (collapse the shortest edge of elements
+-- whose largest face > 2.5 x the smallest; with 3 min quality fell to 0.042
+-- on this mesh, with the default 10 to 0.05 on the lattice sphere).
+-- Measured (tests/scenes/check_fig13.py): width / height 2.02; the source pole
+-- 0.74 of the height below the rim top, the floor under it 0.26: a deep
+-- cup; rim radius harmonics k = 1..8 at most 0.012 of the mean (two-fold;
+-- four-fold 0.0013), 24-fold 0.0067.
+-- Cost: 13,368 -> 51,476 tets (10,641 vertices), 45 steps; 6.4 s of CPU
+-- (median of 3; the lattice sphere's model 3.4 s), 6.9-20 s wall on the
+-- loaded shared machine; min quality 0.188 (step 38) throughout.
 -- Run: build/sprout run models/fig13b_kper.lua -o /tmp/fig13b_kper
 local sprout = require "sprout"
 
