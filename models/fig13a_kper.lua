@@ -6,7 +6,7 @@
 -- (resolution 3, 387 vertices) the faces and rim carried its four-fold
 -- pattern (face height harmonic 0.0077 / 0.0071 of the thickness, rim 0.0145
 -- of the radius); on an unstructured gmsh ball a three-fold one (faces
--- 0.048 / 0.045); this mesh seeds only 24-fold waves (docs/scenes.md).
+-- 0.050 / 0.048); this mesh seeds only 24-fold waves (docs/scenes.md).
 -- Set-up phase, t < 2: POL +ORG on the vertices within 0.55 of the upper pole,
 -- -ORG within 0.55 of the lower, clamped to a cone of values (1 - 0.25 d/0.55
 -- and 0.25 d/0.55, d the distance from the pole), D 10 (with D 1 the profile is

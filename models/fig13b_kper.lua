@@ -5,7 +5,7 @@
 -- built by ball24() at the end of this file. On the cubic-lattice sphere
 -- (resolution 3, 387 vertices) the rim grew square, four-fold harmonic of
 -- the rim radius 0.039 of the mean; on unstructured gmsh balls oval,
--- two-fold 0.047-0.29 (docs/scenes.md); this mesh seeds only 24-fold waves.
+-- two-fold 0.044-0.29 (docs/scenes.md); this mesh seeds only 24-fold waves.
 -- Set-up phase, t < 2: POL +ORG on the vertices within 0.55 of the upper pole,
 -- clamped to 1 - 0.25 d/0.55 (d the distance from the pole), D 1, decay 1; then
 -- frozen. (With a flat clamped cap, depth 0.15, on the lattice sphere the rim

@@ -127,7 +127,7 @@ def fig13a_kper(rep, run):
         rep.check(scene, "four-fold %s face height harmonic / thickness" % ("upper" if side > 0 else "lower"),
                   fh[4] / thick, hi=0.005, fmt="%.4f")
         # unstructured balls (no symmetry) grow lower waves here instead:
-        # a three-fold of 0.048 / 0.045 of the thickness measured on one
+        # a three-fold of 0.050 / 0.048 of the thickness measured on one
         rep.check(scene, "largest %s face height harmonic k=1..8 / thickness" % ("upper" if side > 0 else "lower"),
                   max(fh[1:]) / thick, hi=0.02, fmt="%.4f")
 
@@ -159,7 +159,7 @@ def fig13b_kper(rep, run):
     rep.check(scene, "floor thickness beyond the source / height (a cup)", floor / height, lo=0.1, hi=0.35)
     # a round rim: the square one of the cubic-lattice sphere had a
     # four-fold harmonic of 0.039, the oval ones of unstructured balls a
-    # two-fold of 0.047-0.29; the 24-fold ball seeds neither
+    # two-fold of 0.044-0.29; the 24-fold ball seeds neither
     hs = rim_harmonics(rec)
     rep.note(scene, "rim radius harmonics k=1..8 / mean: %s" % " ".join("%.4f" % x for x in hs[1:]))
     rep.check(scene, "four-fold rim harmonic / mean radius", hs[4], hi=0.01, fmt="%.4f")
