@@ -149,7 +149,7 @@ def fig13b_kper(rep, run):
     hpole = vtu._dot(vtu._sub(st.points[top], c), n)
     rim_h = min(h for r, h, a in rec if r > 0.8 * R)
     floor = max(h for r, h, a in rec if r < 0.1 * R) - hpole
-    # 1.8: the round cups grown on the meshes tried measured 1.87-2.07
+    # 1.8: the round cups grown on the meshes tried measured 1.87-2.06
     # (docs/scenes.md); the square one 2.32, its corners adding 4% to R
     rep.check(scene, "width / height", 2 * R / height, lo=1.8)
     rep.check(scene, "source below the rim top / height (cup depth)", (hpole - rim_h) / height, lo=0.5)
