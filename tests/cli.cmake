@@ -8,7 +8,9 @@ endif()
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh
          $<TARGET_FILE:sprout_cli> ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:sprout_lua> "${SPROUT_PRELOAD}")
 set_tests_properties(cli_errors PROPERTIES TIMEOUT 300)
-add_test(NAME cli_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_runs.sh $<TARGET_FILE:sprout_cli> ${PROJECT_SOURCE_DIR})
+# (the third argument: a sanitizer build, whose allocator is not glibc's malloc)
+add_test(NAME cli_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_runs.sh $<TARGET_FILE:sprout_cli> ${PROJECT_SOURCE_DIR}
+         $<IF:$<BOOL:${SPROUT_SANITIZE}>,sanitize,plain>)
 set_tests_properties(cli_runs PROPERTIES TIMEOUT 120)
 add_test(NAME cli_signals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/signals.sh $<TARGET_FILE:sprout_cli>)
 set_tests_properties(cli_signals PROPERTIES TIMEOUT 300)

@@ -2,10 +2,11 @@
 # `sprout run` with model parameters (--params, --param, --set, --sweep),
 # user errors without sprout's own traceback, the progress line (drawn on
 # a terminal, absent from a pipe) and the restart with huge pages.
-# usage: cli_runs.sh SPROUT SOURCE_DIR
+# usage: cli_runs.sh SPROUT SOURCE_DIR [sanitize|plain]
 set -u
 SPROUT=$1
 SRC=$2
+BUILD_KIND=${3:-plain}
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 cd "$W"
@@ -144,13 +145,20 @@ huge1=$(sed -n 's/^hugekb=//p' thp1.out) huge3=$(sed -n 's/^hugekb=//p' thp3.out
 if grep -qx 'tunables=glibc.malloc.hugetlb=1' thp1.out && grep -qx 'tunables=glibc.malloc.check=0' thp2.out \
    && grep -qx 'tunables=' thp3.out; then ok huge_pages_tunable
 else bad huge_pages_tunable; cat thp1.out thp2.out thp3.out; fi
-case "$thp" in
-  madvise|always)
+case "$BUILD_KIND:$thp" in
+  sanitize:*)
+    # AddressSanitizer allocates through its own allocator, not glibc's
+    # malloc, so the tunable cannot give it huge pages: say so, and check
+    # only that none appear without the tunable either way
+    if [ "${huge3:-1}" -eq 0 ] || [ "$thp" = always ]; then
+      ok "huge_pages_used (sanitizer build: its allocator ignores the tunable; ${huge1:-none} KiB)"
+    else bad "huge_pages_used (sanitizer build: ${huge3:-none} KiB in huge pages without the tunable)"; fi ;;
+  plain:madvise|plain:always)
     # madvise (Debian's default): only the tunable gives huge pages
     if [ "${huge1:-0}" -gt 20000 ] && { [ "$thp" = always ] || [ "${huge3:-1}" -eq 0 ]; }; then
       ok "huge_pages_used (THP $thp: ${huge1} KiB in huge pages, ${huge3} KiB without the tunable)"
     else bad "huge_pages_used (THP $thp: ${huge1:-none} KiB with the tunable, ${huge3:-none} without)"; fi ;;
-  never)
+  plain:never)
     if [ "${huge1:-1}" -eq 0 ]; then ok "huge_pages_used (THP never on this machine: none used)"
     else bad "huge_pages_used: THP is never, yet ${huge1:-none} KiB"; fi ;;
   *) bad "huge_pages_used: no /sys/kernel/mm/transparent_hugepage/enabled" ;;
