@@ -140,6 +140,28 @@ static int raise_ctx(lua_State *L, sprout_ctx *ctx)
     return luaL_error(L, "%s", sprout_errmsg(ctx));
 }
 
+/* A mesh reader's error for a sandboxed model (upvalue 1 of the
+ * constructors): the readers quote the text they could not parse
+ * ('got ...'), which would let a model read the start of any file it
+ * names; the quotes' contents are left out, the file, line and what was
+ * expected stay. A trusted model gets the whole message. */
+static int raise_read_error(lua_State *L, sprout_ctx *ctx)
+{
+    if (!lua_toboolean(L, lua_upvalueindex(1)))
+        return raise_ctx(L, ctx);
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    const char *m = sprout_errmsg(ctx), *q;
+    while ((q = strchr(m, '\'')) && strchr(q + 1, '\'')) {
+        luaL_addlstring(&b, m, (size_t)(q - m));
+        luaL_addstring(&b, "(text not shown to a sandboxed model)");
+        m = strchr(q + 1, '\'') + 1;
+    }
+    luaL_addstring(&b, m);
+    luaL_pushresult(&b);
+    return luaL_error(L, "%s", lua_tostring(L, -1));
+}
+
 /* The same without a position: for step errors, whose message already
  * names the step and, for a Lua failure, the script's file:line. */
 static int raise_ctx_plain(lua_State *L, sprout_ctx *ctx)
@@ -462,7 +484,7 @@ static int l_extrude(lua_State *L)
         const char *path = lua_tostring(L, -3);
         lmesh *lm = push_mesh(L);
         if (sprout_mesh_read_msh_surface(ctx, path, t, &g))
-            return raise_ctx(L, ctx);
+            return raise_read_error(L, ctx);
         return finish_sheet(L, ctx, lm, g, amp, seed);
     }
     if (!lua_istable(L, -2) || !lua_istable(L, -1))
@@ -553,7 +575,7 @@ static int l_load_msh(lua_State *L)
     sprout_ctx *ctx = get_ctx(L);
     lmesh *lm = push_mesh(L);
     if (sprout_mesh_read_msh(ctx, path, &lm->m))
-        return raise_ctx(L, ctx);
+        return raise_read_error(L, ctx);
     return 1;
 }
 

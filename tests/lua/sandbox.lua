@@ -58,6 +58,19 @@ refused("top_loop", "^[^:]*top_loop%.lua: the model's top level exceeded the ins
 refused("own_limits", "option lua_instruction_limit: a sandboxed model cannot change its own limits")
 refused("own_limits_call", "option lua_memory_mib: a sandboxed model cannot change its own limits")
 refused("finalizer", "__gc metamethods are not allowed in a sandboxed model")
+-- a mesh reader's message quotes what it could not parse: not to a
+-- sandboxed model (it could read the start of any file), in full to a
+-- trusted one
+do
+  local ok, err = run("read_any_file")
+  check(not ok and err:find("expected $MeshFormat, got (text not shown to a sandboxed model)", 1, true)
+        and not err:find("root:", 1, true), "read_any_file: sandboxed message: " .. err)
+  local tok, terr = run("read_any_file", { trusted = true })
+  check(not tok and terr:find("got 'root:", 1, true), "read_any_file: trusted message: " .. terr)
+  if not ok and not err:find("root:", 1, true) and terr:find("got 'root:", 1, true) then
+    print("ok   read_any_file    the quoted text left out when sandboxed, shown when trusted")
+  end
+end
 refused("string_meta", "attempt to index a nil value")
 refused("load_model", "attempt to call a nil value %(field 'load_model'%)")
 refused("run_anywhere", "attempt to call a nil value %(field 'run'%)")
