@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The size sweep of bench/README.md: time per step and peak memory against
-# vertices, from ~10^3 to ~10^6 (sphere resolutions), one process per size
+# vertices, from ~10^3 to ~10^6 (sphere resolutions 5 to 49: 1,483 to
+# 1,026,127 vertices), one process per size
 # (so each peak resident set is that size's own), one size at a time.
 # usage: bench/size_sweep.sh [BUILD [OUTDIR [RESOLUTIONS...]]]
 #   writes OUTDIR/size_sweep.txt (one line per size, bench/size_sweep.lua),
@@ -10,7 +11,7 @@ cd "$(dirname "$0")/.."
 B=${1:-build}
 OUT=${2:-bench/results}
 shift $(( $# > 2 ? 2 : $# ))
-RES=${*:-5 7 10 15 21 31 46}
+RES=${*:-5 7 10 15 21 31 46 49}
 export OPENBLAS_NUM_THREADS=1 SPROUT_SOURCE_DIR=$PWD
 mkdir -p "$OUT"
 : > "$OUT/size_sweep.txt"
