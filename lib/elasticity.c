@@ -337,37 +337,8 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
             G[i * k + j] = G[j * k + i] = sums[w];
         r[i] = sums[w++];
     }
-    /* Cholesky with a drop tolerance: keep the leading columns that are
-     * independent enough (the newest first) */
-    int keep = 0;
-    double L[SP_NHIST * SP_NHIST] = {0};
-    for (int j = 0; j < k; j++) {
-        double d = G[j * k + j];
-        for (int p = 0; p < keep; p++)
-            d -= L[j * SP_NHIST + p] * L[j * SP_NHIST + p];
-        if (!(d > 1e-10 * G[j * k + j]))
-            break;
-        L[j * SP_NHIST + j] = sqrt(d);
-        for (int i = j + 1; i < k; i++) {
-            double t = G[i * k + j];
-            for (int p = 0; p < j; p++)
-                t -= L[i * SP_NHIST + p] * L[j * SP_NHIST + p];
-            L[i * SP_NHIST + j] = t / L[j * SP_NHIST + j];
-        }
-        keep = j + 1;
-    }
-    for (int i = 0; i < keep; i++) {
-        double t = r[i];
-        for (int p = 0; p < i; p++)
-            t -= L[i * SP_NHIST + p] * a[p];
-        a[i] = t / L[i * SP_NHIST + i];
-    }
-    for (int i = keep - 1; i >= 0; i--) {
-        double t = a[i];
-        for (int p = i + 1; p < keep; p++)
-            t -= L[p * SP_NHIST + i] * a[p];
-        a[i] = t / L[i * SP_NHIST + i];
-    }
+    /* the combination's coefficients (solver.c) */
+    int keep = sp_guess_coefficients(G, r, k, a);
     SP_PAR_FOR(n)
     for (int d = 0; d < n; d++) {
         double s = 0;
@@ -588,9 +559,8 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
         sv->nhist = 0;
     if (!split)
         galerkin_guess(pat, vals, f, sv, n, u);
-    else if (sv->n_prev == n && sv->nhist > 0) /* this rank holds a share of the matrix only */
-        memcpy(u, sv->hist[0], (size_t)n * sizeof *u); /* the previous increment */
-    else
+    else /* this rank holds a share of the matrix only: the PETSc backend
+          * makes the same guess from the distributed matrix */
         memset(u, 0, (size_t)n * sizeof *u);
     for (int d = 0; d < n; d++)
         if (pin[d])
@@ -599,7 +569,9 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     int stale = SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE;
     sp_solve_opts so = {SP_OPT(ctx, SP_OPT_TOLERANCE), stale, (int)SP_OPT(ctx, SP_OPT_REFACTOR_ITERATIONS),
                         (int)SP_OPT(ctx, SP_OPT_AMG_REFRESH_ITERATIONS), sp_use_amg(ctx, m), m->x,
-                        pin, m->young, m->young ? (size_t)m->ne : 0, {as.E0, as.nu}, rows};
+                        pin, m->young, m->young ? (size_t)m->ne : 0, {as.E0, as.nu}, rows,
+                        (const double *const *)sv->hist,
+                        split && !user && sv->n_prev == n ? sv->nhist : 0};
     if ((rc = sp_linsys_solve(ctx, ls, f, u, &so, &si)))
         goto done;
     res->relres = si.relres;

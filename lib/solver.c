@@ -469,6 +469,44 @@ int sp_linsys_pc_restore(sprout_ctx *ctx, sp_linsys *ls, const sp_pc_inputs *in,
     return SPROUT_OK;
 }
 
+int sp_guess_coefficients(const double *G, const double *r, int k, double *a)
+{
+    int keep = 0;
+    double L[SP_NHIST * SP_NHIST] = {0};
+    if (k > SP_NHIST)
+        return 0;
+    for (int i = 0; i < k; i++)
+        a[i] = 0;
+    for (int j = 0; j < k; j++) {
+        double d = G[j * k + j];
+        for (int p = 0; p < keep; p++)
+            d -= L[j * SP_NHIST + p] * L[j * SP_NHIST + p];
+        if (!(d > 1e-10 * G[j * k + j]))
+            break;
+        L[j * SP_NHIST + j] = sqrt(d);
+        for (int i = j + 1; i < k; i++) {
+            double t = G[i * k + j];
+            for (int p = 0; p < j; p++)
+                t -= L[i * SP_NHIST + p] * L[j * SP_NHIST + p];
+            L[i * SP_NHIST + j] = t / L[j * SP_NHIST + j];
+        }
+        keep = j + 1;
+    }
+    for (int i = 0; i < keep; i++) {
+        double t = r[i];
+        for (int p = 0; p < i; p++)
+            t -= L[i * SP_NHIST + p] * a[p];
+        a[i] = t / L[i * SP_NHIST + i];
+    }
+    for (int i = keep - 1; i >= 0; i--) {
+        double t = a[i];
+        for (int p = i + 1; p < keep; p++)
+            t -= L[p * SP_NHIST + i] * a[p];
+        a[i] = t / L[i * SP_NHIST + i];
+    }
+    return keep;
+}
+
 int sp_solver_get(sprout_ctx *ctx, sp_solver **out)
 {
     if (!ctx->solver) {

@@ -54,6 +54,11 @@ typedef struct sp_solve_opts {
      * are this rank's share of the matrix, b the whole right-hand side),
      * or NULL: the values are the whole matrix */
     const unsigned char *rows;
+    /* with rows: the earlier increments (whole vectors, newest first) whose
+     * energy-optimal combination the backend makes the initial guess, as
+     * the serial elastic solve does itself (no rank holds the whole matrix) */
+    const double *const *hist;
+    int nhist;
 } sp_solve_opts;
 
 /* What the preconditioner in use was built from: the values the caller
@@ -108,6 +113,12 @@ typedef struct sp_solver {
     double *aw;             /* SP_NHIST * n_prev: their products with the matrix */
 } sp_solver;
 int sp_solver_get(sprout_ctx *ctx, sp_solver **out);
+/* The coefficients a (k) of the energy-optimal combination of k earlier
+ * increments h_i as initial guess: G a = r with G_ij = h_i^T A h_j and
+ * r_i = h_i^T b, solved by Cholesky with a drop tolerance that keeps the
+ * leading (newest) columns independent enough. Returns how many it kept
+ * (the coefficients past them are 0). */
+int sp_guess_coefficients(const double *G, const double *r, int k, double *a);
 /* A work array of at least n doubles from slot k of the pool (NULL: out of
  * memory); sp_pool_put gives one of cap doubles back (freeing the one the
  * slot held). */

@@ -352,6 +352,47 @@ int sp_petsc_min(int v)
     return m;
 }
 
+/* The initial guess of a split elastic solve, as the serial solve makes
+ * it (lib/elasticity.c): the energy-optimal combination of the k earlier
+ * increments hist[i], from products with the distributed matrix; this
+ * rank's part into x + off. */
+static int split_guess(sprout_ctx *ctx, sp_petsc_sys *s, const double *const *hist, int k,
+                       double *x)
+{
+    int rc = SPROUT_OK, nl = s->bs * (s->v1 - s->v0), off = s->bs * s->v0;
+    Vec h[SP_NHIST] = {0}, w[SP_NHIST] = {0};
+    double G[SP_NHIST * SP_NHIST], r[SP_NHIST], a[SP_NHIST];
+    PetscScalar *p;
+    for (int i = 0; i < k; i++) {
+        PCHK(VecDuplicate(s->b, &h[i]));
+        PCHK(VecDuplicate(s->b, &w[i]));
+        PCHK(VecGetArray(h[i], &p));
+        memcpy(p, hist[i] + off, (size_t)nl * sizeof *p);
+        PCHK(VecRestoreArray(h[i], &p));
+        PCHK(MatMult(s->A, h[i], w[i]));
+        PCHK(VecDot(s->b, h[i], &r[i]));
+    }
+    for (int i = 0; i < k; i++)
+        for (int j = i; j < k; j++) {
+            PetscScalar d;
+            PCHK(VecDot(w[j], h[i], &d));
+            G[i * k + j] = G[j * k + i] = d;
+        }
+    int keep = sp_guess_coefficients(G, r, k, a);
+    for (int d = 0; d < nl; d++) {
+        double t = 0;
+        for (int i = 0; i < keep; i++)
+            t += a[i] * hist[i][off + d];
+        x[off + d] = t;
+    }
+fail:
+    for (int i = 0; i < k; i++) {
+        VecDestroy(&h[i]);
+        VecDestroy(&w[i]);
+    }
+    return rc;
+}
+
 /* one KSP solve from the guess in s->x; *its, *reason */
 static int ksp_run(sprout_ctx *ctx, sp_petsc_sys *s, int maxit, double tol, int *its,
                    KSPConvergedReason *reason)
@@ -430,6 +471,8 @@ int sp_petsc_solve(sprout_ctx *ctx, sp_petsc_sys **sys, const sp_pattern *p, con
     PCHK(VecGetArray(s->b, &a));
     memcpy(a, b + off, (size_t)nl * sizeof *a);
     PCHK(VecRestoreArray(s->b, &a));
+    if (s->split && o->nhist > 0 && (rc = split_guess(ctx, s, o->hist, o->nhist, x)))
+        return rc;
     PCHK(VecGetArray(s->x, &a));
     memcpy(a, x + off, (size_t)nl * sizeof *a);
     PCHK(VecRestoreArray(s->x, &a));
