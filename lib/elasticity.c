@@ -339,13 +339,7 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
     }
     /* the combination's coefficients (solver.c) */
     int keep = sp_guess_coefficients(G, r, k, a);
-    SP_PAR_FOR(n)
-    for (int d = 0; d < n; d++) {
-        double s = 0;
-        for (int i = 0; i < keep; i++)
-            s += a[i] * sv->hist[i][d];
-        u[d] = s;
-    }
+    sp_guess_combine(a, keep, (const double *const *)sv->hist, 0, (size_t)n, u);
 }
 
 static void remember(sp_solver *sv, const double *u, int n)
@@ -455,7 +449,6 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     double t0 = sp_now();
     unsigned char *pin = calloc((size_t)n, 1);
     double *f = calloc((size_t)n, sizeof *f);
-    unsigned char *rows = NULL;
     memset(res, 0, sizeof *res);
     if (!pin || !f) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
@@ -516,14 +509,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
             size_t len[3] = {(size_t)3 * m->nv, (size_t)9 * nq * m->ne, (size_t)m->ne};
             if ((rc = sp_petsc_check_replicas(ctx, "elastic", n, 3, arr, len)))
                 goto done;
-            if (!(rows = calloc((size_t)m->nv, 1))) {
-                rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
-                goto done;
-            }
-            memset(rows + v0, 1, (size_t)(v1 - v0));
             res->assembled = e1 - e0;
-            for (size_t k = (size_t)m->type * e0; k < (size_t)m->type * e1; k++)
-                rows[m->conn[k]] = 1;
         }
     }
     if ((rc = sp_linsys_setup(ctx, ls, m, 3, &res->symbolic)))
@@ -569,8 +555,8 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     int stale = SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE;
     sp_solve_opts so = {SP_OPT(ctx, SP_OPT_TOLERANCE), stale, (int)SP_OPT(ctx, SP_OPT_REFACTOR_ITERATIONS),
                         (int)SP_OPT(ctx, SP_OPT_AMG_REFRESH_ITERATIONS), sp_use_amg(ctx, m), m->x,
-                        pin, m->young, m->young ? (size_t)m->ne : 0, {as.E0, as.nu}, rows,
-                        (const double *const *)sv->hist,
+                        pin, m->young, m->young ? (size_t)m->ne : 0, {as.E0, as.nu},
+                        split ? m->conn : NULL, m->type, e0, e1, (const double *const *)sv->hist,
                         split && !user && sv->n_prev == n ? sv->nhist : 0};
     if ((rc = sp_linsys_solve(ctx, ls, f, u, &so, &si)))
         goto done;
@@ -597,7 +583,6 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
 done:
     free(pin);
     free(f);
-    free(rows);
     return rc;
 }
 

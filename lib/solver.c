@@ -507,6 +507,18 @@ int sp_guess_coefficients(const double *G, const double *r, int k, double *a)
     return keep;
 }
 
+void sp_guess_combine(const double *a, int keep, const double *const *hist, size_t lo,
+                      size_t hi, double *u)
+{
+    SP_PAR_FOR(hi - lo)
+    for (size_t d = lo; d < hi; d++) {
+        double s = 0;
+        for (int i = 0; i < keep; i++)
+            s += a[i] * hist[i][d];
+        u[d] = s;
+    }
+}
+
 int sp_solver_get(sprout_ctx *ctx, sp_solver **out)
 {
     if (!ctx->solver) {

@@ -49,12 +49,13 @@ typedef struct sp_solve_opts {
     const double *extra;
     size_t nextra;
     double param[2];
-    /* solver=petsc on more than one rank: the vertices whose block rows
-     * the values hold this rank's elements' contributions to (the values
-     * are this rank's share of the matrix, b the whole right-hand side),
-     * or NULL: the values are the whole matrix */
-    const unsigned char *rows;
-    /* with rows: the earlier increments (whole vectors, newest first) whose
+    /* solver=petsc on more than one rank: the values hold this rank's
+     * share of the matrix, the contributions of elements [e0, e1) of conn
+     * (npe vertices each), and b the whole right-hand side; conn NULL: the
+     * values are the whole matrix */
+    const int *conn;
+    int npe, e0, e1;
+    /* with conn: the earlier increments (whole vectors, newest first) whose
      * energy-optimal combination the backend makes the initial guess, as
      * the serial elastic solve does itself (no rank holds the whole matrix) */
     const double *const *hist;
@@ -119,6 +120,9 @@ int sp_solver_get(sprout_ctx *ctx, sp_solver **out);
  * leading (newest) columns independent enough. Returns how many it kept
  * (the coefficients past them are 0). */
 int sp_guess_coefficients(const double *G, const double *r, int k, double *a);
+/* u[d] = sum over i < keep of a[i] hist[i][d], for d in [lo, hi) */
+void sp_guess_combine(const double *a, int keep, const double *const *hist, size_t lo,
+                      size_t hi, double *u);
 /* A work array of at least n doubles from slot k of the pool (NULL: out of
  * memory); sp_pool_put gives one of cap doubles back (freeing the one the
  * slot held). */

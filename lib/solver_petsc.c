@@ -53,7 +53,7 @@ struct sp_petsc_sys {
     int fresh_its;             /* iterations of the last solve with a fresh hierarchy */
     int *counts, *displs;      /* dofs per rank, for the gather */
     size_t pc_bytes;           /* resident memory the last hierarchy added */
-    /* a matrix filled from this rank's elements (sp_solve_opts.rows): the
+    /* a matrix filled from this rank's elements (sp_solve_opts.conn): the
      * pattern's blocks of the rows they touch, gathered into cv for
      * MatSetValuesCOO (block k of the gather is pattern block cblk[k]) */
     int split;
@@ -170,11 +170,12 @@ static void vertex_range(int nv, int r, int size, int *a, int *z)
     *z = (int)((long long)nv * (r + 1) / size);
 }
 
-static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const unsigned char *rows,
+static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const sp_solve_opts *o,
                       sp_petsc_sys **out)
 {
     int rc = SPROUT_OK, rank, size;
     PetscInt *ci = NULL, *cj = NULL;
+    unsigned char *rows = NULL;
     MPI_Comm comm = PETSC_COMM_WORLD;
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);
@@ -201,10 +202,18 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const unsigned char 
         }
     }
     int nl = bs * (s->v1 - s->v0);
-    /* the COO entries: every block of the rows this rank's values fill */
-    s->split = rows != NULL;
+    /* the COO entries: every block of the rows this rank's values fill,
+     * its own and those its elements touch */
+    s->split = o->conn != NULL;
     PetscCount nblk = 0;
     if (s->split) {
+        if (!(rows = calloc((size_t)nv, 1))) {
+            rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory for the PETSc matrix pattern");
+            goto fail;
+        }
+        memset(rows + s->v0, 1, (size_t)(s->v1 - s->v0));
+        for (size_t k = (size_t)o->npe * o->e0; k < (size_t)o->npe * o->e1; k++)
+            rows[o->conn[k]] = 1;
         for (int v = 0; v < nv; v++)
             if (rows[v])
                 nblk += p->rp[v + 1] - p->rp[v];
@@ -267,11 +276,13 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const unsigned char 
     PCHK(KSPSetFromOptions(s->ksp));
     free(ci);
     free(cj);
+    free(rows);
     *out = s;
     return SPROUT_OK;
 fail:
     free(ci);
     free(cj);
+    free(rows);
     sp_petsc_sys_destroy(&s);
     return rc;
 }
@@ -379,12 +390,7 @@ static int split_guess(sprout_ctx *ctx, sp_petsc_sys *s, const double *const *hi
             G[i * k + j] = G[j * k + i] = d;
         }
     int keep = sp_guess_coefficients(G, r, k, a);
-    for (int d = 0; d < nl; d++) {
-        double t = 0;
-        for (int i = 0; i < keep; i++)
-            t += a[i] * hist[i][off + d];
-        x[off + d] = t;
-    }
+    sp_guess_combine(a, keep, hist, (size_t)off, (size_t)off + nl, x);
 fail:
     for (int i = 0; i < k; i++) {
         VecDestroy(&h[i]);
@@ -444,11 +450,11 @@ int sp_petsc_solve(sprout_ctx *ctx, sp_petsc_sys **sys, const sp_pattern *p, con
     int rc = ensure_init(ctx);
     if (rc)
         return rc;
-    if (*sys && ((*sys)->nv != p->nv || (*sys)->bs != p->bs || (*sys)->split != !!o->rows))
+    if (*sys && ((*sys)->nv != p->nv || (*sys)->bs != p->bs || (*sys)->split != !!o->conn))
         sp_petsc_sys_destroy(sys);
     /* the matrix pattern and the solver objects count as setup */
     double t0 = sp_now();
-    if (!*sys && (rc = sys_create(ctx, p, o->rows, sys)))
+    if (!*sys && (rc = sys_create(ctx, p, o, sys)))
         return rc;
     info->t_factor += sp_now() - t0;
     sp_petsc_sys *s = *sys;
