@@ -1903,26 +1903,12 @@ static int m_stats(lua_State *L)
     F(t_interaction) F(t_diffusion) F(t_assembly) F(t_factor) F(t_solve) F(t_refine) F(t_total)
         F(residual) F(max_residual_strain_rate) F(solver_mib)
 #undef F
-    lua_pushinteger(L, s.symbolic);
-    lua_setfield(L, -2, "symbolic");
-    lua_pushinteger(L, s.factorized);
-    lua_setfield(L, -2, "factorized");
-    lua_pushinteger(L, s.iterations);
-    lua_setfield(L, -2, "iterations");
-    lua_pushinteger(L, s.vertices);
-    lua_setfield(L, -2, "vertices");
-    lua_pushinteger(L, s.elements);
-    lua_setfield(L, -2, "elements");
-    lua_pushinteger(L, s.edges_split);
-    lua_setfield(L, -2, "edges_split");
-    lua_pushinteger(L, s.edges_collapsed);
-    lua_setfield(L, -2, "edges_collapsed");
-    lua_pushinteger(L, s.threads);
-    lua_setfield(L, -2, "threads");
-    lua_pushinteger(L, s.elements_before);
-    lua_setfield(L, -2, "elements_before");
-    lua_pushinteger(L, s.elements_assembled);
-    lua_setfield(L, -2, "elements_assembled");
+#define I(name)                       \
+    lua_pushinteger(L, s.name);       \
+    lua_setfield(L, -2, #name);
+    I(symbolic) I(factorized) I(iterations) I(vertices) I(elements) I(edges_split)
+        I(edges_collapsed) I(threads) I(elements_before) I(elements_assembled)
+#undef I
     return 1;
 }
 
