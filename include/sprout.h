@@ -365,7 +365,10 @@ enum sprout_output {
 /* Pointer to the output array (see sizes above); NULL before any step has
  * succeeded (also inside the first step's interaction function), except
  * the residual strain, the retained state, which is there (zero) from the
- * start; NULL for NULL m or a `which` not in the enum. */
+ * start; NULL for NULL m or a `which` not in the enum. With option
+ * element_outputs = none a step keeps none of the per-element outputs
+ * (specified growth to polarity2: NULL after such a step; 288 bytes per
+ * tetrahedron saved); the residual strain and displacement rate stay. */
 const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which);
 
 /* ------------------------------------------------------------------ step */

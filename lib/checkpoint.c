@@ -774,6 +774,9 @@ static int read_mesh(sprout_ctx *ctx, const sp_state *st, sprout_mesh **out)
             goto fail;
         *outs[k].v = p;
     }
+    /* outputs absent but the velocity there: the run kept none
+     * (element_outputs = none) */
+    m->outputs_dropped = !m->out_G && m->out_u;
     for (int i = 0; i < nf; i++) {
         char *name;
         double par[3];

@@ -150,6 +150,14 @@ done:
     return rc;
 }
 
+int sp_diffusion_solves(const sprout_mesh *m)
+{
+    for (int k = 0; k < m->nfields; k++)
+        if (m->fields[k].D > 0)
+            return 1;
+    return 0;
+}
+
 int sp_diffusion_step(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
                       double dt, int *nsolved)
 {

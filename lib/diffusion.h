@@ -7,6 +7,8 @@
 
 /* Advance every morphogen with dynamics by dt; *nsolved receives the
  * number of morphogens that needed a linear solve. */
+/* 1 if a morphogen of m diffuses (D > 0): the step solves a system for it */
+int sp_diffusion_solves(const sprout_mesh *m);
 int sp_diffusion_step(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
                       double dt, int *nsolved);
 /* Rebuild the preconditioner the diffusion system had when a run was saved

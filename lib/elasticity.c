@@ -442,8 +442,8 @@ static int assemble_element(void *ud, int e)
 }
 
 int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
-                     const double *eps,
-                     double *u, sp_elastic_result *res)
+                     const double *eps, double *u, sp_elastic_result *res,
+                     void (*assembled)(void *ud), void *ud)
 {
     int rc = SPROUT_OK, n = 3 * m->nv, nq = sp_element_nqp(m->type);
     double t0 = sp_now();
@@ -535,6 +535,8 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
             *sp_pattern_diag(pat, vals, d) = 1.0;
     if (split && (rc = sp_petsc_sum(ctx, f, n)))
         goto done;
+    if (assembled)
+        assembled(ud);
     double t1 = sp_now();
     res->t_assembly = t1 - t0;
     /* initial guess: the energy-optimal combination of the last few steps'

@@ -14,10 +14,13 @@ typedef struct sp_elastic_result {
 /* Solve for the displacement increment u (3*nv) minimising
  * W(u) = 1/2 sum_e int (eps(u) - eps*_e) : C : (eps(u) - eps*_e) dV on the
  * current geometry. eps: 9 per element quadrature point. Rigid motions are
- * removed as formulation step 6 says (or the mesh's fixed axes used). */
+ * removed as formulation step 6 says (or the mesh's fixed axes used).
+ * assembled (may be NULL) is called with ud once the system is assembled,
+ * before the linear solve: from then on neither eps nor the geometry
+ * cache is read again (the cache may be emptied: the rest evaluates). */
 int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
-                     const double *eps,
-                     double *u, sp_elastic_result *res);
+                     const double *eps, double *u, sp_elastic_result *res,
+                     void (*assembled)(void *ud), void *ud);
 /* The displacement gradient H_ij = du_i/dx_j of element e (volume mean
  * over its quadrature points), on the current geometry. */
 void sp_elastic_gradient(const sprout_mesh *m, const sp_geom *geom, int e, const double *u,

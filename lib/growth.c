@@ -27,49 +27,52 @@ static double elem_mean(const sprout_mesh *m, int e, const double *f)
     return s / npe;
 }
 
-void sp_growth_tensors(const sprout_mesh *m, const unsigned char *flags, const double *p,
-                       const double *q, double *G)
+void sp_growth_tensor(const sprout_mesh *m, int e, unsigned char flags, const double *pe,
+                      const double *qe, double *g)
 {
     const double *KP = m->fields[SP_F_KPAR].v, *KP2 = m->fields[SP_F_KPAR2].v,
                  *KR = m->fields[SP_F_KPER].v;
     int kpar2_set = m->fields[SP_F_KPAR2].was_set;
-    SP_PAR_FOR(m->ne)
-    for (int e = 0; e < m->ne; e++) {
-        double kpar = elem_mean(m, e, KP), kper = elem_mean(m, e, KR);
-        double kpar2 = kpar2_set ? elem_mean(m, e, KP2) : kper;
-        double *g = &G[9 * e];
-        const double *pe = &p[3 * e], *qe = &q[3 * e];
-        double iso, a, ka;
-        const double *axis = NULL;
-        memset(g, 0, 9 * sizeof *g);
-        switch (flags[e]) {
-        case SP_POL_P | SP_POL_Q: {
-            double r[3] = {pe[1] * qe[2] - pe[2] * qe[1], pe[2] * qe[0] - pe[0] * qe[2],
-                           pe[0] * qe[1] - pe[1] * qe[0]};
-            for (int i = 0; i < 3; i++)
-                for (int j = 0; j < 3; j++)
-                    g[3 * i + j] = kpar * pe[i] * pe[j] + kpar2 * qe[i] * qe[j] + kper * r[i] * r[j];
-            continue;
-        }
-        case SP_POL_P:
-            axis = pe, ka = kpar, iso = 0.5 * (kpar2 + kper);
-            break;
-        case SP_POL_Q:
-            axis = qe, ka = kpar2, iso = 0.5 * (kpar + kper);
-            break;
-        default:
-            iso = (kpar + kpar2 + kper) / 3.0, ka = iso;
-            break;
-        }
+    double kpar = elem_mean(m, e, KP), kper = elem_mean(m, e, KR);
+    double kpar2 = kpar2_set ? elem_mean(m, e, KP2) : kper;
+    double iso, a, ka;
+    const double *axis = NULL;
+    memset(g, 0, 9 * sizeof *g);
+    switch (flags) {
+    case SP_POL_P | SP_POL_Q: {
+        double r[3] = {pe[1] * qe[2] - pe[2] * qe[1], pe[2] * qe[0] - pe[0] * qe[2],
+                       pe[0] * qe[1] - pe[1] * qe[0]};
         for (int i = 0; i < 3; i++)
-            g[4 * i] = iso;
-        if (axis)
-            for (int i = 0; i < 3; i++)
-                for (int j = 0; j < 3; j++) {
-                    a = axis[i] * axis[j];
-                    g[3 * i + j] += (ka - iso) * a;
-                }
+            for (int j = 0; j < 3; j++)
+                g[3 * i + j] = kpar * pe[i] * pe[j] + kpar2 * qe[i] * qe[j] + kper * r[i] * r[j];
+        return;
     }
+    case SP_POL_P:
+        axis = pe, ka = kpar, iso = 0.5 * (kpar2 + kper);
+        break;
+    case SP_POL_Q:
+        axis = qe, ka = kpar2, iso = 0.5 * (kpar + kper);
+        break;
+    default:
+        iso = (kpar + kpar2 + kper) / 3.0, ka = iso;
+        break;
+    }
+    for (int i = 0; i < 3; i++)
+        g[4 * i] = iso;
+    if (axis)
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                a = axis[i] * axis[j];
+                g[3 * i + j] += (ka - iso) * a;
+            }
+}
+
+void sp_growth_tensors(const sprout_mesh *m, const unsigned char *flags, const double *p,
+                       const double *q, double *G)
+{
+    SP_PAR_FOR(m->ne)
+    for (int e = 0; e < m->ne; e++)
+        sp_growth_tensor(m, e, flags[e], &p[3 * (size_t)e], &q[3 * (size_t)e], &G[9 * (size_t)e]);
 }
 
 int sp_growth_unpolarised(const sprout_mesh *m, const unsigned char *flags, int *first,
@@ -94,25 +97,36 @@ int sp_growth_unpolarised(const sprout_mesh *m, const unsigned char *flags, int 
     return n;
 }
 
+void sp_growth_target(const sprout_mesh *m, int e, const double *G, double dt, int mode,
+                      double s, double *eps)
+{
+    int nq = sp_element_nqp(m->type);
+    double A[9], phi[9];
+    for (int k = 0; k < 9; k++)
+        A[k] = G[k] * dt;
+    if (mode == SP_GROWTH_EXPONENTIAL)
+        sp_sym3_expm1(A, phi);
+    else
+        memcpy(phi, A, sizeof A);
+    for (int qp = 0; qp < nq; qp++) {
+        double *t = &eps[9 * qp];
+        const double *R = &m->resid[9 * ((size_t)e * nq + qp)];
+        for (int k = 0; k < 9; k++)
+            t[k] = phi[k] + s * R[k];
+    }
+}
+
+double sp_growth_retained(double retention, double dt)
+{
+    return retention > 0 ? pow(retention, dt) : 0;
+}
+
 void sp_growth_targets(const sprout_mesh *m, const double *G, double dt, int mode,
                        double retention, double *eps)
 {
     int nq = sp_element_nqp(m->type);
-    double s = retention > 0 ? pow(retention, dt) : 0;
+    double s = sp_growth_retained(retention, dt);
     SP_PAR_FOR(m->ne)
-    for (int e = 0; e < m->ne; e++) {
-        double A[9], phi[9];
-        for (int k = 0; k < 9; k++)
-            A[k] = G[9 * e + k] * dt;
-        if (mode == SP_GROWTH_EXPONENTIAL)
-            sp_sym3_expm1(A, phi);
-        else
-            memcpy(phi, A, sizeof A);
-        for (int qp = 0; qp < nq; qp++) {
-            double *t = &eps[9 * (e * nq + qp)];
-            const double *R = &m->resid[9 * (e * nq + qp)];
-            for (int k = 0; k < 9; k++)
-                t[k] = phi[k] + s * R[k];
-        }
-    }
+    for (int e = 0; e < m->ne; e++)
+        sp_growth_target(m, e, &G[9 * (size_t)e], dt, mode, s, &eps[9 * (size_t)nq * e]);
 }

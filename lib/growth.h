@@ -15,4 +15,12 @@ int sp_growth_unpolarised(const sprout_mesh *m, const unsigned char *flags, int 
  * already rotated to the current configuration), s = retention^dt. */
 void sp_growth_targets(const sprout_mesh *m, const double *G, double dt, int mode,
                        double retention, double *eps);
+/* Element e alone (the step's outputs remake them element by element):
+ * its tensor G (9) from its flags and frame; its target strains eps (9 per
+ * quadrature point) from its G, with s = sp_growth_retained(retention, dt). */
+void sp_growth_tensor(const sprout_mesh *m, int e, unsigned char flags, const double *pe,
+                      const double *qe, double *g);
+void sp_growth_target(const sprout_mesh *m, int e, const double *G, double dt, int mode,
+                      double s, double *eps);
+double sp_growth_retained(double retention, double dt);
 #endif

@@ -90,6 +90,8 @@ struct sprout_mesh {
     double t;
     int step;
     int warned_unpolarised; /* the isotropic substitution has been logged for this mesh */
+    int outputs_dropped;    /* the last step kept no per-element outputs (element_outputs =
+                               none): writers leave them out rather than write zeros */
 };
 
 typedef struct sp_options {
@@ -177,8 +179,10 @@ enum {
     SP_OPT_MAX_STEP_GROWTH, SP_OPT_REFINE, SP_OPT_REFINE_LENGTH, SP_OPT_REFINE_MAX_ELEMENTS,
     SP_OPT_ELIDE, SP_OPT_ELIDE_RATIO, SP_OPT_SOLVER, SP_OPT_REFACTOR_ITERATIONS,
     SP_OPT_RETRY_HALVINGS, SP_OPT_OUTPUT_FORMAT, SP_OPT_PRECONDITIONER, SP_OPT_AMG_VERTICES,
-    SP_OPT_AMG_REFRESH_ITERATIONS, SP_OPT_TOLERANCE, SP_OPT_THREADS, SP_OPT_COUNT
+    SP_OPT_AMG_REFRESH_ITERATIONS, SP_OPT_TOLERANCE, SP_OPT_THREADS, SP_OPT_ELEMENT_OUTPUTS,
+    SP_OPT_COUNT
 };
+enum { SP_OUTPUTS_ALL = 0, SP_OUTPUTS_NONE = 1 };
 enum { SP_GROWTH_EXPONENTIAL = 0, SP_GROWTH_LINEAR = 1 };
 enum { SP_SOLVER_STALE = 0, SP_SOLVER_DIRECT = 1, SP_SOLVER_PETSC = 2 /* solver_petsc.c */ };
 enum { SP_PC_AUTO = 0, SP_PC_CHOLESKY = 1, SP_PC_AMG = 2 };

@@ -87,6 +87,11 @@ static const opt_def OPTS[SP_OPT_COUNT] = {
                         "threads of the parallel loops: 0 adapts to the load (OpenMP's count "
                         "on an idle machine, one while other processes compete for the cores); "
                         "n > 0: min(n, OpenMP's count)"},
+    [SP_OPT_ELEMENT_OUTPUTS] = {"element_outputs", "all", "all|none", 0, 0, 0,
+                                "per-element outputs a step keeps (growth tensors, residual "
+                                "strain rate, vorticity, polarity): all, or none (their 288 "
+                                "bytes per tetrahedron saved; displacement rate and residual "
+                                "strain are always kept)"},
 };
 
 int sp_use_amg(const sprout_ctx *ctx, const sprout_mesh *m)

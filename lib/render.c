@@ -230,6 +230,10 @@ static int find_field(sprout_ctx *ctx, const sprout_mesh *m, const char *name, f
     const int nc[] = {9, 9, 9, 9, 3, 3, 3, 1, 1};
     for (int k = 0; k < (int)(sizeof CELL_NAMES / sizeof *CELL_NAMES); k++)
         if (!strcmp(name, CELL_NAMES[k])) {
+            if (!cell[k] && k < 7 && m->outputs_dropped)
+                return sp_error(ctx, SPROUT_EINVAL,
+                                "render: field '%s' was not kept: the last step ran with option "
+                                "element_outputs = none", name);
             fs->on_cells = 1;
             fs->nc = nc[k];
             fs->v = cell[k];

@@ -40,6 +40,7 @@ typedef struct step_scratch {
     int fresh;              /* mesh output arrays this step allocated (mask of out_arrays) */
     double *newout[S_NOUT]; /* those arrays, held here until the step commits (the
                              * interaction must not see them: they are not written yet) */
+    int keep;               /* option element_outputs = all: the step keeps them */
 } step_scratch;
 _Static_assert(S_NARR <= SP_NPOOL, "the step's arrays need a pool slot each");
 
@@ -77,7 +78,7 @@ static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
     s->flags = malloc((size_t)m->ne + 1);
     ok &= s->eps && s->p && s->q && s->saved_set && s->flags;
     /* the mesh's output arrays, before anything can fail */
-    for (int k = 0; ok && k < S_NOUT; k++) {
+    for (int k = 0; ok && s->keep && k < S_NOUT; k++) {
         size_t per;
         double **a = out_array(m, k, &per);
         if (!*a) {
@@ -86,6 +87,20 @@ static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
         }
     }
     return ok;
+}
+
+/* Once the elastic system is assembled the step needs the target strains
+ * no more (the outputs remake them element by element): they are freed,
+ * not kept for the next step, so that they do not sit beside the solver's
+ * matrix and hierarchy while it solves (the next step maps them again) */
+static void release_assembled(void *ud)
+{
+    step_scratch *s = ud;
+    if (s->eps != s->G)
+        free(s->eps);
+    free(s->G);
+    s->eps = s->G = NULL;
+    s->len[1] = 0;
 }
 
 static void free_frames(step_scratch *s)
@@ -192,25 +207,37 @@ static int moved_flat(const sprout_mesh *m, const double *u)
 }
 
 /* The outputs of a step that succeeds, written into the mesh before the
- * move (on the geometry of the solve): the polarity frames and growth
- * tensors again (the same inputs: the fields and the positions are as the
- * step found them after diffusion), the resultant growth, residual strain
- * rate and vorticity, and the residual strain carried to the next step
- * (the target strain of the step, s->eps, was made from the old one).
- * Returns the largest |R_e|/dt (Frobenius). */
+ * move (on the geometry of the solve), element by element: the polarity
+ * frame, growth tensor and target strains again (the same inputs and code
+ * as the step's: the fields and positions as the step found them after
+ * diffusion, the residual strain before this step replaces it), then the
+ * resultant growth, residual strain rate and vorticity (with option
+ * element_outputs = none, only what the next step needs: the residual
+ * strain), and the residual strain carried to the next step. Returns the
+ * largest |R_e|/dt (Frobenius). */
 static double commit_outputs(sprout_ctx *ctx, sprout_mesh *m, const sp_geom *geom,
                              step_scratch *s, double dt, int retain)
 {
-    int ne = m->ne, nq = sp_element_nqp(m->type);
-    sp_polarity_frames(m, SP_OPT(ctx, SP_OPT_MIN_GRADIENT), s->flags, m->out_pol, m->out_pol2);
-    sp_growth_tensors(m, s->flags, m->out_pol, m->out_pol2, m->out_G);
+    int ne = m->ne, nq = sp_element_nqp(m->type), keep = s->keep;
+    int mode = (int)SP_OPT(ctx, SP_OPT_GROWTH_MODE);
+    double ming = SP_OPT(ctx, SP_OPT_MIN_GRADIENT), ranges[2];
+    double sret = sp_growth_retained(SP_OPT(ctx, SP_OPT_RETENTION), dt);
+    sp_polarity_ranges(m, ranges);
     double maxr = 0;
-    const double *eps = s->eps, *u = s->u;
+    const double *u = s->u;
     double *growth = m->out_growth, *rrate = m->out_resid_rate, *vort = m->out_vort,
-           *resid = m->resid;
+           *resid = m->resid, *pol = m->out_pol, *pol2 = m->out_pol2, *outG = m->out_G;
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(max : maxr) if (ne >= SP_PAR_MIN))
     for (int e = 0; e < ne; e++) {
-        double H[9], F[9], Q[9], R[9];
+        double H[9], F[9], Q[9], R[9], pe[3], qe[3], Ge[9], eps_e[9 * SP_MAXQ];
+        unsigned char fl = sp_polarity_frame(m, ming, ranges, e, pe, qe);
+        sp_growth_tensor(m, e, fl, pe, qe, Ge);
+        sp_growth_target(m, e, Ge, dt, mode, sret, eps_e);
+        if (keep) {
+            memcpy(&pol[3 * (size_t)e], pe, sizeof pe);
+            memcpy(&pol2[3 * (size_t)e], qe, sizeof qe);
+            memcpy(&outG[9 * (size_t)e], Ge, sizeof Ge);
+        }
         sp_elastic_gradient(m, geom, e, u, H);
         for (int k = 0; k < 9; k++)
             F[k] = H[k] + (k % 4 == 0);
@@ -219,7 +246,7 @@ static double commit_outputs(sprout_ctx *ctx, sprout_mesh *m, const sp_geom *geo
         if (retain)
             sp_polar_rotation(F, Q);
         double r2 = 0, epsm[9];
-        const double *eps_e = &eps[9 * (size_t)nq * e];
+        const double *em = eps_e;
         if (nq > 1) {
             /* the element's outputs are volume means over its points */
             sp_elem_eval ev;
@@ -233,21 +260,25 @@ static double commit_outputs(sprout_ctx *ctx, sprout_mesh *m, const sp_geom *geo
                 }
             for (int k = 0; k < 9; k++)
                 epsm[k] = W > 0 ? epsm[k] / W : eps_e[k];
-            eps_e = epsm;
+            em = epsm;
         }
         for (int i = 0; i < 3; i++)
             for (int j = 0; j < 3; j++) {
                 double sym = 0.5 * (H[3 * i + j] + H[3 * j + i]);
-                growth[9 * (size_t)e + 3 * i + j] = sym / dt;
-                R[3 * i + j] = eps_e[3 * i + j] - sym;
-                rrate[9 * (size_t)e + 3 * i + j] = R[3 * i + j] / dt;
+                R[3 * i + j] = em[3 * i + j] - sym;
+                if (keep) {
+                    growth[9 * (size_t)e + 3 * i + j] = sym / dt;
+                    rrate[9 * (size_t)e + 3 * i + j] = R[3 * i + j] / dt;
+                }
                 r2 += R[3 * i + j] * R[3 * i + j];
             }
         r2 = sqrt(r2) / dt;
         maxr = r2 > maxr ? r2 : maxr;
-        vort[3 * (size_t)e + 0] = 0.5 * (H[7] - H[5]) / dt;
-        vort[3 * (size_t)e + 1] = 0.5 * (H[2] - H[6]) / dt;
-        vort[3 * (size_t)e + 2] = 0.5 * (H[3] - H[1]) / dt;
+        if (keep) {
+            vort[3 * (size_t)e + 0] = 0.5 * (H[7] - H[5]) / dt;
+            vort[3 * (size_t)e + 1] = 0.5 * (H[2] - H[6]) / dt;
+            vort[3 * (size_t)e + 2] = 0.5 * (H[3] - H[1]) / dt;
+        }
         /* the residual strain carried to the next step turns with the tissue */
         double Rq[9];
         for (int q = 0; q < nq; q++) {
@@ -257,7 +288,7 @@ static double commit_outputs(sprout_ctx *ctx, sprout_mesh *m, const sp_geom *geo
                 sp_elastic_gradient_at(m, geom, e, q, u, Hq);
                 for (int i = 0; i < 3; i++)
                     for (int j = 0; j < 3; j++)
-                        R[3 * i + j] = eps[9 * ((size_t)nq * e + q) + 3 * i + j] -
+                        R[3 * i + j] = eps_e[9 * q + 3 * i + j] -
                                        0.5 * (Hq[3 * i + j] + Hq[3 * j + i]);
             }
             if (retain)
@@ -268,6 +299,19 @@ static double commit_outputs(sprout_ctx *ctx, sprout_mesh *m, const sp_geom *geo
         }
     }
     return maxr;
+}
+
+/* element_outputs = none: a step keeps none of the per-element outputs
+ * (the last ones kept are dropped when such a step succeeds) */
+static void drop_outputs(sprout_mesh *m)
+{
+    for (int k = 0; k < S_NOUT; k++) {
+        size_t per;
+        double **a = out_array(m, k, &per);
+        free(*a);
+        *a = NULL;
+    }
+    m->outputs_dropped = 1;
 }
 
 static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, void *ud,
@@ -281,6 +325,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     sp_solver *solver;
     if ((rc = sp_solver_get(ctx, &solver)))
         return rc;
+    s.keep = SP_OPT(ctx, SP_OPT_ELEMENT_OUTPUTS) == SP_OUTPUTS_ALL;
     if (!scratch_get(solver, &s, m)) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in step %d", step);
         goto done;
@@ -323,10 +368,16 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         goto fail;
     st.t_interaction = sp_now() - t1;
 
-    /* the element geometry of this step's configuration, once */
-    int oom;
+    /* the element geometry of this step's configuration, cached for the
+     * diffusion solves (each visits every element several times), if any;
+     * the elastic assembly and the outputs evaluate it element by element,
+     * so that the cache (80 bytes per tetrahedron) is not held beside the
+     * elastic system */
+    int oom = 0;
     sp_geom *geom = &solver->geom;
-    sp_geom_update(m, geom, &oom);
+    geom->ne = 0;
+    if (sp_diffusion_solves(m))
+        sp_geom_update(m, geom, &oom);
     if (oom) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in step %d", step);
         goto fail;
@@ -342,6 +393,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         goto fail;
     }
     st.t_diffusion = sp_now() - t2;
+    sp_geom_free(geom);
 
     /* 3-5. polarity, specified growth, target strain */
     sp_polarity_frames(m, SP_OPT(ctx, SP_OPT_MIN_GRADIENT), s.flags, s.p, s.q);
@@ -386,7 +438,8 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
 
     /* 6. elastic solve */
     sp_elastic_result er;
-    if ((rc = sp_elastic_solve(ctx, m, solver->elastic, geom, s.eps, s.u, &er))) {
+    if ((rc = sp_elastic_solve(ctx, m, solver->elastic, geom, s.eps, s.u, &er,
+                                release_assembled, &s))) {
         char msg[sizeof ctx->errmsg];
         memcpy(msg, ctx->errmsg, sizeof msg);
         sp_error(ctx, rc, "step %d: %s", step, msg);
@@ -455,6 +508,10 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
      * solve used), then the move */
     attach_fresh(m, &s);
     double maxr = commit_outputs(ctx, m, geom, &s, dt, retain);
+    if (!s.keep)
+        drop_outputs(m);
+    else
+        m->outputs_dropped = 0;
     SP_PAR_FOR(3 * nv)
     for (int i = 0; i < 3 * nv; i++)
         m->x[i] += s.u[i];

@@ -312,13 +312,21 @@ static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m, const doubl
     fputs("      </PointData>\n", f);
 
     /* cell data */
-    fputs("      <CellData Tensors=\"resultant_growth\">\n", f);
-    put_doubles(f, binary, "specified_growth", 9, ne, m->out_G);
-    put_doubles(f, binary, "resultant_growth", 9, ne, m->out_growth);
-    put_doubles(f, binary, "residual_strain_rate", 9, ne, m->out_resid_rate);
-    put_doubles(f, binary, "vorticity", 3, ne, m->out_vort);
-    put_doubles(f, binary, "polarity", 3, ne, m->out_pol);
-    put_doubles(f, binary, "polarity2", 3, ne, m->out_pol2);
+    fputs(m->outputs_dropped && !m->out_growth ? "      <CellData>\n"
+                                               : "      <CellData Tensors=\"resultant_growth\">\n",
+          f);
+    /* before any step the outputs are zeros; after steps that kept none
+     * (element_outputs = none) they are left out */
+    struct {
+        const char *name;
+        int nc;
+        const double *v;
+    } outs[] = {{"specified_growth", 9, m->out_G},     {"resultant_growth", 9, m->out_growth},
+                {"residual_strain_rate", 9, m->out_resid_rate}, {"vorticity", 3, m->out_vort},
+                {"polarity", 3, m->out_pol},           {"polarity2", 3, m->out_pol2}};
+    for (size_t k = 0; k < sizeof outs / sizeof *outs; k++)
+        if (outs[k].v || !m->outputs_dropped)
+            put_doubles(f, binary, outs[k].name, outs[k].nc, ne, outs[k].v);
     put_doubles(f, binary, "volume", 1, ne, vol);
     put_doubles(f, binary, "quality", 1, ne, qual);
     fputs("      </CellData>\n", f);

@@ -518,6 +518,8 @@ int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
     }
     m->t = t;
     m->step = step;
+    /* a stage written after steps that kept no per-element outputs */
+    m->outputs_dropped = !m->out_G && m->out_u;
     *out = m;
     m = NULL;
 done:

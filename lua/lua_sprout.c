@@ -741,6 +741,9 @@ static int m_output(lua_State *L)
     int e = check_element(L, m, 3);
     const double *v = sprout_mesh_output(m, OUTPUT_IDS[which]);
     int n = OUTPUT_SIZES[which];
+    if (!v && sprout_mesh_step_number(m) > 0)
+        return luaL_error(L, "output %s: not kept: the last step ran with option "
+                          "element_outputs = none", OUTPUT_NAMES[which]);
     if (!v)
         return luaL_error(L, "output %s: no step has been taken yet", OUTPUT_NAMES[which]);
     /* the retained strain is kept per quadrature point: 6 in a prism

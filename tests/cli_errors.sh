@@ -97,6 +97,12 @@ model unknown_opt "return { mesh = sprout.cube{divisions = 2}, options = { dt = 
 expect_fail unknown_option "unknown_opt\.lua: unknown option 'no_such_opt'" "$SPROUT" run unknown_opt.lua -o o4
 model plain "return { mesh = sprout.cube{divisions = 2}, options = { steps = 1 } }"
 expect_fail unknown_set "--set: unknown option 'bogus'" "$SPROUT" run plain.lua -o o4 --set bogus=1
+# a stage written after steps that kept no per-element outputs reads back
+# without them: drawing one is an error naming the option, not zeros
+model grow1 "return { mesh = sprout.cube{divisions = 2}, options = { steps = 1 }, interaction = function(m) m:growth(1, 1, 1) end }"
+"$SPROUT" run grow1.lua -o o5 --set element_outputs=none > /dev/null 2>&1
+expect_fail render_dropped "resultant_growth' was not kept: .*element_outputs = none" \
+  "$SPROUT" render o5/grow1-000001.vtu -o o5/x.png --field resultant_growth
 model unknown_key "return { mesh = sprout.cube{divisions = 2}, interation = function() end }"
 expect_fail unknown_model_key "unknown model key 'interation'" "$SPROUT" run unknown_key.lua -o o4
 
