@@ -374,10 +374,9 @@ static int *new_marks(int nc)
     return mark;
 }
 
-/* C = A B (Gustavson, two passes); with upper, only the blocks J >= I.
- * Rows in parallel, each thread with its own marker array: a row's blocks
+/* C = A B (Gustavson, two passes). Rows in parallel, each thread with its own marker array: a row's blocks
  * and their sums come out the same for any number of threads. */
-SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, int upper)
+SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n)
 {
     int nr = A->nr, nc = B->nc, fail = 0;
     int *rp = malloc(((size_t)nr + 1) * sizeof *rp);
@@ -397,7 +396,7 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, 
                 int K = A->ci[q];
                 for (int t = B->rp[K]; t < B->rp[K + 1]; t++) {
                     int J = B->ci[t];
-                    if ((upper && J < I) || mark[J] == I)
+                    if (mark[J] == I)
                         continue;
                     mark[J] = I;
                     cnt++;
@@ -442,8 +441,6 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, 
                 const double *a = A->v + (size_t)q * m * k;
                 for (int t = B->rp[K]; t < B->rp[K + 1]; t++) {
                     int J = B->ci[t];
-                    if (upper && J < I)
-                        continue;
                     if (mark[J] < rp[I]) {
                         mark[J] = pos;
                         C->ci[pos] = J;
@@ -463,23 +460,19 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n, 
     return 0;
 }
 
-static int bsr_spgemm_u(const bsr *A, const bsr *B, bsr *C, int upper)
+static int bsr_spgemm(const bsr *A, const bsr *B, bsr *C)
 {
     int m = A->br, k = A->bc, n = B->bc;
     if (A->nc != B->nr || k != B->br)
         return -1;
     if (m == 3 && k == 3 && n == 6)
-        return spgemm_k(A, B, C, 3, 3, 6, upper);
-    if (m == 6 && k == 3 && n == 6)
-        return spgemm_k(A, B, C, 6, 3, 6, upper);
+        return spgemm_k(A, B, C, 3, 3, 6);
     if (m == 6 && k == 6 && n == 6)
-        return spgemm_k(A, B, C, 6, 6, 6, upper);
+        return spgemm_k(A, B, C, 6, 6, 6);
     if (m == 1 && k == 1 && n == 1)
-        return spgemm_k(A, B, C, 1, 1, 1, upper);
-    return spgemm_k(A, B, C, m, k, n, upper);
+        return spgemm_k(A, B, C, 1, 1, 1);
+    return spgemm_k(A, B, C, m, k, n);
 }
-
-static int bsr_spgemm(const bsr *A, const bsr *B, bsr *C) { return bsr_spgemm_u(A, B, C, 0); }
 
 /* Full symmetric storage from the upper blocks U (J >= I, square blocks):
  * the diagonal blocks are symmetrised, the lower blocks are transposes, so
@@ -580,6 +573,290 @@ static int bsr_transpose(const bsr *A, bsr *T)
         }
     free(cnt);
     return 0;
+}
+
+/* The pattern of C = A B (block patterns; C's rows sorted), ints only. */
+static int pattern_product(int nr, const int *arp, const int *aci, const int *brp,
+                           const int *bci, int nc, int **crp, int **cci)
+{
+    int fail = 0;
+    int *rp = malloc(((size_t)nr + 1) * sizeof *rp), *ci = NULL;
+    if (!rp)
+        return -1;
+    SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr >= SP_PAR_MIN) reduction(| : fail))
+    {
+        int *mark = new_marks(nc);
+        if (!mark)
+            fail = 1;
+        SP_PRAGMA(omp for schedule(static))
+        for (int I = 0; I < nr; I++) {
+            int cnt = 0;
+            for (int q = arp[I]; mark && q < arp[I + 1]; q++)
+                for (int t = brp[aci[q]]; t < brp[aci[q] + 1]; t++)
+                    if (mark[bci[t]] != I)
+                        mark[bci[t]] = I, cnt++;
+            rp[I + 1] = cnt;
+        }
+        free(mark);
+    }
+    size_t cnt = 0;
+    rp[0] = 0;
+    for (int I = 0; I < nr && !fail; I++) {
+        cnt += (size_t)rp[I + 1];
+        fail |= cnt > INT32_MAX;
+        rp[I + 1] = (int)cnt;
+    }
+    if (fail || !(ci = malloc((cnt ? cnt : 1) * sizeof *ci))) {
+        free(rp);
+        return -1;
+    }
+    SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr >= SP_PAR_MIN) reduction(| : fail))
+    {
+        int *mark = new_marks(nc);
+        if (!mark)
+            fail = 1;
+        SP_PRAGMA(omp for schedule(static))
+        for (int I = 0; I < nr; I++) {
+            int pos = rp[I];
+            for (int q = arp[I]; mark && q < arp[I + 1]; q++)
+                for (int t = brp[aci[q]]; t < brp[aci[q] + 1]; t++)
+                    if (mark[bci[t]] != I)
+                        mark[bci[t]] = I, ci[pos++] = bci[t];
+            /* insertion sort (short rows) */
+            for (int a = rp[I] + 1; a < pos; a++) {
+                int c = ci[a], b = a - 1;
+                while (b >= rp[I] && ci[b] > c)
+                    ci[b + 1] = ci[b], b--;
+                ci[b + 1] = c;
+            }
+        }
+        free(mark);
+    }
+    if (fail) {
+        free(rp), free(ci);
+        return -1;
+    }
+    *crp = rp, *cci = ci;
+    return 0;
+}
+
+/* The transpose's pattern (rows ascending). */
+static int pattern_transpose(const bsr *A, int **trp, int **tci)
+{
+    size_t nnzb = (size_t)A->rp[A->nr];
+    int *rp = calloc((size_t)A->nc + 1, sizeof *rp), *ci = malloc((nnzb ? nnzb : 1) * sizeof *ci);
+    int *cnt = malloc(((size_t)A->nc + 1) * sizeof *cnt);
+    if (!rp || !ci || !cnt) {
+        free(rp), free(ci), free(cnt);
+        return -1;
+    }
+    for (size_t q = 0; q < nnzb; q++)
+        rp[A->ci[q] + 1]++;
+    for (int j = 0; j < A->nc; j++)
+        rp[j + 1] += rp[j];
+    memcpy(cnt, rp, ((size_t)A->nc + 1) * sizeof *cnt);
+    for (int I = 0; I < A->nr; I++)
+        for (int q = A->rp[I]; q < A->rp[I + 1]; q++)
+            ci[cnt[A->ci[q]]++] = I;
+    free(cnt);
+    *trp = rp, *tci = ci;
+    return 0;
+}
+
+/* U = the upper blocks (J >= I) of P^T A P, without holding A P whole:
+ * U's pattern from the patterns (P^T's times A P's), then the values by
+ * ranges of coarse rows (about GALERKIN_ROWS fine rows' worth each), one
+ * range after another, each in parallel: the rows of A P that first
+ * appear in the range are made into its buffer (row-parallel), then the
+ * range's rows of U as P^T (A P) by rows (row-parallel); a buffer is freed
+ * after the last range that reads it. Every block of U gets its terms in
+ * the order that product gives them (ascending fine row; each A P block
+ * summed as Gustavson's product sums it), so U is the same to the bit for
+ * any number of threads, and as when A P was held whole. At level 0 A P
+ * (3 x 6 blocks, ~11 per row: ~1.5 KB per vertex) was the setup's largest
+ * transient; the live buffers hold the rows whose coarse columns span a
+ * few ranges. Rows of U come out sorted. */
+#define GALERKIN_ROWS 8192
+SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
+{
+    int nr = A->nr, nc = P->nc, fail = 0, mn = m * n;
+    int *aprp = NULL, *apci = NULL, *ptrp = NULL, *ptci = NULL, *urp = NULL, *uci = NULL;
+    memset(U, 0, sizeof *U);
+    if (pattern_product(nr, A->rp, A->ci, P->rp, P->ci, nc, &aprp, &apci) ||
+        pattern_transpose(P, &ptrp, &ptci) ||
+        pattern_product(nc, ptrp, ptci, aprp, apci, nc, &urp, &uci))
+        goto fail;
+    /* the upper blocks only, in place (rows are sorted) */
+    size_t w = 0;
+    for (int I = 0; I < nc; I++) {
+        int q0 = urp[I], q1 = urp[I + 1];
+        urp[I] = (int)w;
+        for (int q = q0; q < q1; q++)
+            if (uci[q] >= I)
+                uci[w++] = uci[q];
+    }
+    urp[nc] = (int)w;
+    U->nr = U->nc = nc, U->br = U->bc = n;
+    U->rp = urp, U->ci = uci;
+    urp = uci = NULL;
+    if (!(U->v = calloc(w ? w * (size_t)n * n : 1, sizeof *U->v)))
+        goto fail;
+    /* ranges of coarse rows (~GALERKIN_ROWS fine rows' worth each), one
+     * after the other, each in parallel: a fine row's A P row is made in
+     * the range of its first coarse column, into that range's buffer,
+     * which is freed after the range of the last coarse column any of its
+     * rows has */
+    int nch = nr / GALERKIN_ROWS;
+    nch = nch < 1 ? 1 : nch > nc ? (nc > 0 ? nc : 1) : nch;
+    int *chunk_of = malloc(((size_t)nc + 1) * sizeof *chunk_of);
+    int *first = malloc(((size_t)nr + 1) * sizeof *first);
+    int *start = calloc((size_t)nch + 2, sizeof *start), *rows = malloc(((size_t)nr + 1) * sizeof *rows);
+    int *last = malloc(((size_t)nch + 1) * sizeof *last);
+    double **rowp = malloc(((size_t)nr + 1) * sizeof *rowp);
+    double **bufs = calloc((size_t)nch + 1, sizeof *bufs);
+    if (!chunk_of || !first || !start || !rows || !last || !rowp || !bufs) {
+        fail = 1;
+        goto chunks_done;
+    }
+    for (int ch = 0; ch < nch; ch++) {
+        int c0 = (int)((long long)nc * ch / nch), c1 = (int)((long long)nc * (ch + 1) / nch);
+        for (int c = c0; c < c1; c++)
+            chunk_of[c] = ch;
+        last[ch] = ch;
+    }
+    for (int i = 0; i < nr; i++) {
+        int lo = nch, hi = -1;
+        for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
+            int k = chunk_of[P->ci[t]];
+            lo = k < lo ? k : lo;
+            hi = k > hi ? k : hi;
+        }
+        first[i] = lo; /* nch: a row of P with no block (inert dofs) */
+        rowp[i] = NULL;
+        start[lo + 1]++;
+        if (lo < nch && hi > last[lo])
+            last[lo] = hi;
+    }
+    for (int k = 0; k <= nch; k++)
+        start[k + 1] += start[k];
+    {
+        int *fill = malloc(((size_t)nch + 1) * sizeof *fill);
+        if (!fill) {
+            fail = 1;
+            goto chunks_done;
+        }
+        memcpy(fill, start, ((size_t)nch + 1) * sizeof *fill);
+        for (int i = 0; i < nr; i++)
+            rows[fill[first[i]]++] = i;
+        free(fill);
+    }
+    for (int ch = 0; ch < nch && !fail; ch++) {
+        int c0 = (int)((long long)nc * ch / nch), c1 = (int)((long long)nc * (ch + 1) / nch);
+        /* this range's new rows of A P, each block in its pattern's place */
+        int r0 = start[ch], r1 = start[ch + 1];
+        size_t nb = 0;
+        for (int r = r0; r < r1; r++)
+            nb += (size_t)(aprp[rows[r] + 1] - aprp[rows[r]]);
+        if (!(bufs[ch] = malloc((nb ? nb * mn : 1) * sizeof **bufs))) {
+            fail = 1;
+            break;
+        }
+        nb = 0;
+        for (int r = r0; r < r1; r++) {
+            rowp[rows[r]] = bufs[ch] + nb * mn;
+            nb += (size_t)(aprp[rows[r] + 1] - aprp[rows[r]]);
+        }
+        SP_PRAGMA(omp parallel num_threads(sp_team()) if ((r1 - r0) * m >= SP_PAR_MIN) reduction(| : fail))
+        {
+            int *mk = new_marks(nc);
+            if (!mk)
+                fail = 1;
+            SP_PRAGMA(omp for schedule(static))
+            for (int r = r0; r < r1; r++) {
+                int i = rows[r];
+                if (!mk)
+                    continue;
+                double *row = rowp[i];
+                memset(row, 0, (size_t)(aprp[i + 1] - aprp[i]) * mn * sizeof *row);
+                for (int k = aprp[i]; k < aprp[i + 1]; k++)
+                    mk[apci[k]] = k - aprp[i];
+                for (int q = A->rp[i]; q < A->rp[i + 1]; q++) {
+                    const double *a = A->v + (size_t)q * m * m;
+                    int K = A->ci[q];
+                    for (int t = P->rp[K]; t < P->rp[K + 1]; t++)
+                        gemm_k(a, P->v + (size_t)t * mn, row + (size_t)mk[P->ci[t]] * mn, m, m, n);
+                }
+            }
+            free(mk);
+        }
+        /* U(I, J) += P(i, I)^T (A P)(i, J) over ascending i, J >= I */
+        SP_PRAGMA(omp parallel num_threads(sp_team()) if ((c1 - c0) * n >= SP_PAR_MIN / 8) reduction(| : fail))
+        {
+            int *mk = new_marks(nc);
+            if (!mk)
+                fail = 1;
+            SP_PRAGMA(omp for schedule(static))
+            for (int I = c0; I < c1; I++) {
+                if (!mk)
+                    continue;
+                for (int q = U->rp[I]; q < U->rp[I + 1]; q++)
+                    mk[U->ci[q]] = q;
+                for (int q = ptrp[I]; q < ptrp[I + 1]; q++) {
+                    int i = ptci[q], t = P->rp[i];
+                    while (P->ci[t] != I)
+                        t++;
+                    double pt[8 * 8];
+                    const double *pb = P->v + (size_t)t * mn;
+                    for (int a = 0; a < m; a++)
+                        for (int b = 0; b < n; b++)
+                            pt[b * m + a] = pb[a * n + b];
+                    const double *row = rowp[i];
+                    for (int k = aprp[i]; k < aprp[i + 1]; k++) {
+                        int J = apci[k];
+                        if (J >= I)
+                            gemm_k(pt, row + (size_t)(k - aprp[i]) * mn,
+                                   U->v + (size_t)mk[J] * n * n, n, m, n);
+                    }
+                }
+            }
+            free(mk);
+        }
+        /* the buffers whose rows no later range needs */
+        for (int k = 0; k <= ch; k++)
+            if (bufs[k] && last[k] <= ch) {
+                free(bufs[k]);
+                bufs[k] = NULL;
+            }
+    }
+chunks_done:
+    if (bufs)
+        for (int k = 0; k <= nch; k++)
+            free(bufs[k]);
+    free(chunk_of), free(first), free(start), free(rows), free(last), free(rowp), free(bufs);
+    free(aprp), free(apci), free(ptrp), free(ptci);
+    if (fail) {
+        bsr_free(U);
+        return -1;
+    }
+    return 0;
+fail:
+    free(aprp), free(apci), free(ptrp), free(ptci), free(urp), free(uci);
+    bsr_free(U);
+    return -1;
+}
+
+static int bsr_galerkin_upper(const bsr *A, const bsr *P, bsr *U)
+{
+    int m = A->br, n = P->bc;
+    if (A->nc != P->nr || A->bc != m || P->br != m || m > 8 || n > 8)
+        return -1;
+    if (m == 3 && n == 6)
+        return galerkin_k(A, P, U, 3, 6);
+    if (m == 6 && n == 6)
+        return galerkin_k(A, P, U, 6, 6);
+    if (m == 1 && n == 1)
+        return galerkin_k(A, P, U, 1, 1);
+    return galerkin_k(A, P, U, m, n);
 }
 
 /* ------------------------------------------------------------ level 0 */
@@ -1138,7 +1415,7 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
     int rc = SPROUT_OK, bs = p->bs;
     int *agg = NULL;
     double *B = NULL, *Bc = NULL;
-    bsr Pt = {0}, AP = {0}, PT = {0}, Ua = {0};
+    bsr Pt = {0}, PT = {0}, Ua = {0};
     g->n = p->n;
     amg_level *L0 = &g->lev[0];
     L0->bs = bs;
@@ -1234,10 +1511,9 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
         /* each matrix goes to single precision as soon as the setup has
          * no more use for its doubles, so that the level's double copies
          * are not all held at once */
-        if (bsr_spgemm(&L->A, &L->P, &AP) || to_single(&L->A) || bsr_transpose(&L->P, &PT) ||
-            to_single(&L->P) || bsr_spgemm_u(&PT, &AP, &Ua, 1))
+        if (bsr_galerkin_upper(&L->A, &L->P, &Ua) || to_single(&L->A) ||
+            bsr_transpose(&L->P, &PT) || to_single(&L->P))
             goto oom;
-        bsr_free(&AP);
         L->R = PT; /* kept: the restriction */
         memset(&PT, 0, sizeof PT);
         if (to_single(&L->R))
@@ -1318,7 +1594,6 @@ fail:
     free(B);
     free(Bc);
     bsr_free(&Pt);
-    bsr_free(&AP);
     bsr_free(&PT);
     bsr_free(&Ua);
     sp_amg_destroy(&g);
