@@ -16,6 +16,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__unix__)
+#include <sys/mman.h>
+#endif
 
 #include "amg.h"
 #include "parallel.h"
@@ -46,7 +49,10 @@ typedef struct amg_level {
     double *dinv;     /* nr * bs * bs inverse diagonal blocks (inert dofs: 0) */
     float *dinvf;     /* the same in single precision (the V-cycle) */
     bsr P;            /* to the next level (empty on the coarsest) */
-    bsr R;            /* P^T, so that restriction is a row-parallel product */
+    int *rt_rp, *rt_q; /* P^T by rows, as indices: coarse row J's blocks are P's
+                          blocks rt_q[rt_rp[J]..rt_rp[J+1]), fine rows ascending, so
+                          that restriction is a row-parallel product reading P's values
+                          (P^T itself held 4 bytes per value more) */
     int nparts, pstart[SP_AMG_PARTS + 1];
     int *qs;          /* 3 per row: first entry with column >= its part's start,
                          >= the row itself, >= its part's end */
@@ -546,33 +552,37 @@ static int bsr_sym_from_upper(const bsr *U, bsr *S)
     return 0;
 }
 
-static int bsr_transpose(const bsr *A, bsr *T)
+/* The Galerkin product's range buffers, which come and go by the dozen
+ * at sizes below malloc's mmap threshold (which it raises as they are
+ * freed): from the heap their pages would stay resident after free, and
+ * the resident set would grow with every range. Mapped and unmapped
+ * directly, each goes back to the system when it is freed. */
+static double *range_alloc(size_t n)
 {
-    int nnzb = A->rp[A->nr], br = A->br, bc = A->bc;
-    if (bsr_alloc(T, A->nc, A->nr, bc, br, (size_t)nnzb))
-        return -1;
-    int *cnt = calloc((size_t)A->nc + 1, sizeof *cnt);
-    if (!cnt) {
-        bsr_free(T);
-        return -1;
-    }
-    for (int q = 0; q < nnzb; q++)
-        cnt[A->ci[q] + 1]++;
-    for (int j = 0; j < A->nc; j++)
-        cnt[j + 1] += cnt[j];
-    memcpy(T->rp, cnt, ((size_t)A->nc + 1) * sizeof *cnt);
-    for (int I = 0; I < A->nr; I++)
-        for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
-            int J = A->ci[q], d = cnt[J]++;
-            T->ci[d] = I;
-            const double *s = A->v + (size_t)q * br * bc;
-            double *t = T->v + (size_t)d * br * bc;
-            for (int i = 0; i < br; i++)
-                for (int k = 0; k < bc; k++)
-                    t[k * br + i] = s[i * bc + k];
-        }
-    free(cnt);
-    return 0;
+#if defined(__unix__)
+    size_t bytes = (n ? n : 1) * sizeof(double);
+    void *p = mmap(NULL, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED)
+        return NULL;
+#if defined(MADV_HUGEPAGE)
+    madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+    return p;
+#else
+    return malloc((n ? n : 1) * sizeof(double));
+#endif
+}
+
+static void range_free(double *p, size_t n)
+{
+    if (!p)
+        return;
+#if defined(__unix__)
+    munmap(p, (n ? n : 1) * sizeof(double));
+#else
+    (void)n;
+    free(p);
+#endif
 }
 
 /* The pattern of C = A B (block patterns; C's rows sorted), ints only. */
@@ -714,7 +724,8 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
     int *last = malloc(((size_t)nch + 1) * sizeof *last);
     double **rowp = malloc(((size_t)nr + 1) * sizeof *rowp);
     double **bufs = calloc((size_t)nch + 1, sizeof *bufs);
-    if (!chunk_of || !first || !start || !rows || !last || !rowp || !bufs) {
+    size_t *bufn = calloc((size_t)nch + 1, sizeof *bufn);
+    if (!chunk_of || !first || !start || !rows || !last || !rowp || !bufs || !bufn) {
         fail = 1;
         goto chunks_done;
     }
@@ -757,7 +768,8 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
         size_t nb = 0;
         for (int r = r0; r < r1; r++)
             nb += (size_t)(aprp[rows[r] + 1] - aprp[rows[r]]);
-        if (!(bufs[ch] = malloc((nb ? nb * mn : 1) * sizeof **bufs))) {
+        bufn[ch] = nb * mn;
+        if (!(bufs[ch] = range_alloc(bufn[ch]))) {
             fail = 1;
             break;
         }
@@ -824,15 +836,16 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
         /* the buffers whose rows no later range needs */
         for (int k = 0; k <= ch; k++)
             if (bufs[k] && last[k] <= ch) {
-                free(bufs[k]);
+                range_free(bufs[k], bufn[k]);
                 bufs[k] = NULL;
             }
     }
 chunks_done:
-    if (bufs)
+    if (bufs && bufn)
         for (int k = 0; k <= nch; k++)
-            free(bufs[k]);
+            range_free(bufs[k], bufn[k]);
     free(chunk_of), free(first), free(start), free(rows), free(last), free(rowp), free(bufs);
+    free(bufn);
     free(aprp), free(apci), free(ptrp), free(ptci);
     if (fail) {
         bsr_free(U);
@@ -1314,11 +1327,79 @@ static int smooth_prolongator(const amg_level *L, const bsr *Pt, double omega, b
     return 0;
 }
 
+/* P^T's pattern as indices into P (fine rows ascending in each coarse row),
+ * with each block's fine row: rt_q[t] is the block, rt_q[nnzb + t] its row. */
+static int restriction_index(amg_level *L)
+{
+    const bsr *P = &L->P;
+    size_t nnzb = (size_t)P->rp[P->nr];
+    int *rp = calloc((size_t)P->nc + 1, sizeof *rp), *q = malloc((2 * nnzb + 1) * sizeof *q);
+    int *cnt = malloc(((size_t)P->nc + 1) * sizeof *cnt);
+    if (!rp || !q || !cnt) {
+        free(rp), free(q), free(cnt);
+        return -1;
+    }
+    for (size_t t = 0; t < nnzb; t++)
+        rp[P->ci[t] + 1]++;
+    for (int J = 0; J < P->nc; J++)
+        rp[J + 1] += rp[J];
+    memcpy(cnt, rp, ((size_t)P->nc + 1) * sizeof *cnt);
+    for (int i = 0; i < P->nr; i++)
+        for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
+            int d = cnt[P->ci[t]]++;
+            q[d] = t;
+            q[nnzb + d] = i;
+        }
+    free(cnt);
+    L->rt_rp = rp, L->rt_q = q;
+    return 0;
+}
+
+/* y = P^T x, coarse rows in parallel (each row's sum in ascending fine
+ * rows, as a stored transpose's product would make it) */
+SP_INLINE void restrict_rows(const amg_level *L, const double *x, double *y, int lo, int hi,
+                             int br, int bc)
+{
+    const float *v = L->P.f;
+    size_t nnzb = (size_t)L->P.rp[L->P.nr];
+    for (int J = lo; J < hi; J++) {
+        double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        for (int t = L->rt_rp[J]; t < L->rt_rp[J + 1]; t++) {
+            const float *blk = v + (size_t)L->rt_q[t] * br * bc;
+            const double *xi = x + (size_t)L->rt_q[nnzb + t] * br;
+            for (int a = 0; a < bc; a++)
+                for (int k = 0; k < br; k++)
+                    s[a] += (double)blk[k * bc + a] * xi[k];
+        }
+        for (int a = 0; a < bc; a++)
+            y[(size_t)J * bc + a] = s[a];
+    }
+}
+
+#define RESTRICT_ROWS 256
+static void restrict_to(const amg_level *L, const double *x, double *y)
+{
+    int nr = L->P.nc, br = L->P.br, bc = L->P.bc, nchunk = (nr + RESTRICT_ROWS - 1) / RESTRICT_ROWS;
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (nr * bc >= SP_PAR_MIN))
+    for (int c = 0; c < nchunk; c++) {
+        int lo = c * RESTRICT_ROWS, hi = lo + RESTRICT_ROWS < nr ? lo + RESTRICT_ROWS : nr;
+        if (br == 3 && bc == 6)
+            restrict_rows(L, x, y, lo, hi, 3, 6);
+        else if (br == 6 && bc == 6)
+            restrict_rows(L, x, y, lo, hi, 6, 6);
+        else if (br == 1 && bc == 1)
+            restrict_rows(L, x, y, lo, hi, 1, 1);
+        else
+            restrict_rows(L, x, y, lo, hi, br, bc);
+    }
+}
+
 static void level_free(amg_level *L)
 {
     bsr_free(&L->A);
     bsr_free(&L->P);
-    bsr_free(&L->R);
+    free(L->rt_rp);
+    free(L->rt_q);
     free(L->qs);
     free(L->dpos);
     free(L->dinv);
@@ -1415,7 +1496,7 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
     int rc = SPROUT_OK, bs = p->bs;
     int *agg = NULL;
     double *B = NULL, *Bc = NULL;
-    bsr Pt = {0}, PT = {0}, Ua = {0};
+    bsr Pt = {0}, Ua = {0};
     g->n = p->n;
     amg_level *L0 = &g->lev[0];
     L0->bs = bs;
@@ -1512,11 +1593,7 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
          * no more use for its doubles, so that the level's double copies
          * are not all held at once */
         if (bsr_galerkin_upper(&L->A, &L->P, &Ua) || to_single(&L->A) ||
-            bsr_transpose(&L->P, &PT) || to_single(&L->P))
-            goto oom;
-        L->R = PT; /* kept: the restriction */
-        memset(&PT, 0, sizeof PT);
-        if (to_single(&L->R))
+            to_single(&L->P) || restriction_index(L))
             goto oom;
         if (bsr_sym_from_upper(&Ua, &C->A))
             goto oom;
@@ -1543,7 +1620,7 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
     B = NULL;
     for (int k = 0; k < g->nlev; k++) {
         amg_level *L = &g->lev[k];
-        if (to_single(&L->A) || to_single(&L->P) || to_single(&L->R))
+        if (to_single(&L->A) || to_single(&L->P))
             goto oom;
         if (L->dinv) {
             size_t nd = (size_t)L->A.nr * L->bs * L->bs;
@@ -1576,8 +1653,10 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
         nnzs += (double)st->nnz[k];
         ns += L->n;
         st->bytes_a[k] = bsr_bytes(&L->A);
-        st->bytes_pr[k] = bsr_bytes(&L->P) + bsr_bytes(&L->R);
-        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + bsr_bytes(&L->R) +
+        size_t rt = L->rt_rp ? ((size_t)L->P.nc + 1 + (size_t)L->P.rp[L->P.nr] * 2) * sizeof(int)
+                             : 0;
+        st->bytes_pr[k] = bsr_bytes(&L->P) + rt;
+        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + rt +
                      (L->qs ? 3 * (size_t)L->A.nr * sizeof(int) : 0) +
                      (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(float)) +
                      3 * (size_t)L->n * sizeof(double);
@@ -1594,7 +1673,6 @@ fail:
     free(B);
     free(Bc);
     bsr_free(&Pt);
-    bsr_free(&PT);
     bsr_free(&Ua);
     sp_amg_destroy(&g);
     return rc;
@@ -1633,7 +1711,7 @@ static void vcycle(const sp_amg *g, int l)
     }
     const amg_level *C = &g->lev[l + 1];
     presmooth(L, g->opt.sweeps, L->b, L->x, L->r);
-    bsr_apply(&L->R, L->r, C->b, 0);
+    restrict_to(L, L->r, C->b);
     vcycle(g, l + 1);
     bsr_apply(&L->P, C->x, L->x, 1);
     postsmooth(L, g->opt.sweeps, L->b, L->x, L->r);
