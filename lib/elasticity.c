@@ -21,6 +21,7 @@
 
 #include "element.h"
 #include "elasticity.h"
+#include "growth.h"
 #include "parallel.h"
 #include "solver_petsc.h"
 
@@ -31,13 +32,17 @@ SP_INLINE void lame(double E, double nu, double *lam, double *mu)
     *mu = E / (2 * (1 + nu));
 }
 
-/* the stress of the symmetric part of the target strain t */
-SP_INLINE void target_stress(const double t[9], double lam, double mu, double sig[9])
+/* the stress of the symmetric part of the target strain t, packed
+ * (growth.h: t00, t11, t22 and the sums t01 + t10, t02 + t20, t12 + t21,
+ * the only numbers the stress is made from) */
+SP_INLINE void target_stress(const double t[SP_EPS_N], double lam, double mu, double sig[9])
 {
-    double tr = t[0] + t[4] + t[8];
+    static const int OFF[3][3] = {{-1, 3, 4}, {3, -1, 5}, {4, 5, -1}};
+    double tr = t[0] + t[1] + t[2];
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
-            sig[3 * i + j] = 2 * mu * 0.5 * (t[3 * i + j] + t[3 * j + i]) + (i == j ? lam * tr : 0);
+            sig[3 * i + j] = i == j ? 2 * mu * 0.5 * (t[i] + t[i]) + lam * tr
+                                    : 2 * mu * 0.5 * t[OFF[i][j]] + 0;
 }
 
 /* f += node a's load w sig g_a */
@@ -68,7 +73,7 @@ void sp_elastic_element(const sp_elem_eval *ev, double E, double nu, const doubl
     for (int q = 0; q < ev->nq; q++) {
         double w = ev->w[q], sig[9];
         const double(*dN)[3] = ev->dN[q];
-        target_stress(&eps[9 * q], lam, mu, sig);
+        target_stress(&eps[SP_EPS_N * q], lam, mu, sig);
         for (int a = 0; a < nn; a++) {
             add_node_load(w, sig, dN[a], fe + 3 * a);
             /* K is symmetric: block (b, a) is the transpose of (a, b) */
@@ -429,9 +434,9 @@ static int assemble_element(void *ud, int e)
     for (int a = 0; a < ev.nn; a++)
         pinned |= as->pin[3 * c[a]] | as->pin[3 * c[a] + 1] | as->pin[3 * c[a] + 2];
     if (m->type == SPROUT_T4 && as->nq == 1 && !pinned) {
-        add_free_tet(as, e, &ev, E, &as->eps[9 * e], fe);
+        add_free_tet(as, e, &ev, E, &as->eps[SP_EPS_N * (size_t)e], fe);
     } else {
-        sp_elastic_element(&ev, E, as->nu, &as->eps[9 * as->nq * e], Ke, fe);
+        sp_elastic_element(&ev, E, as->nu, &as->eps[SP_EPS_N * (size_t)as->nq * e], Ke, fe);
         sp_pattern_add(as->pat, e, c, Ke, as->vals, as->pin);
     }
     for (int a = 0; a < ev.nn; a++)
@@ -456,7 +461,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     }
     /* no target strain anywhere (e.g. a set-up phase): u = 0, no solve */
     int any = 0;
-    for (int i = 0; i < 9 * nq * m->ne && !any; i++)
+    for (size_t i = 0; i < (size_t)SP_EPS_N * nq * m->ne && !any; i++)
         any = eps[i] != 0;
     if (!any) {
         memset(u, 0, (size_t)n * sizeof *u);
@@ -506,7 +511,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
         if (nranks > 1) {
             split = 1;
             const double *arr[3] = {m->x, eps, m->young};
-            size_t len[3] = {(size_t)3 * m->nv, (size_t)9 * nq * m->ne, (size_t)m->ne};
+            size_t len[3] = {(size_t)3 * m->nv, (size_t)SP_EPS_N * nq * m->ne, (size_t)m->ne};
             if ((rc = sp_petsc_check_replicas(ctx, "elastic", n, 3, arr, len)))
                 goto done;
             res->assembled = e1 - e0;
@@ -604,7 +609,7 @@ int sp_elastic_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
     view.young = in->extra;
     sp_geom geom = {0};
     double *f = calloc((size_t)n, sizeof *f);
-    double *eps = calloc((size_t)9 * nq * m->ne, sizeof *eps);
+    double *eps = calloc((size_t)SP_EPS_N * nq * m->ne, sizeof *eps);
     if (!f || !eps) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory rebuilding the elastic preconditioner");
         goto done;

@@ -13,7 +13,8 @@ typedef struct sp_elastic_result {
 
 /* Solve for the displacement increment u (3*nv) minimising
  * W(u) = 1/2 sum_e int (eps(u) - eps*_e) : C : (eps(u) - eps*_e) dV on the
- * current geometry. eps: 9 per element quadrature point. Rigid motions are
+ * current geometry. eps: per element quadrature point, packed as growth.h's
+ * sp_eps_pack (SP_EPS_N numbers). Rigid motions are
  * removed as formulation step 6 says (or the mesh's fixed axes used).
  * assembled (may be NULL) is called with ud once the system is assembled,
  * before the linear solve: from then on neither eps nor the geometry
@@ -30,7 +31,7 @@ void sp_elastic_gradient_at(const sprout_mesh *m, const sp_geom *geom, int e, in
                             const double *u, double H[9]);
 /* The element stiffness Ke (nd x nd, nd = 3 nn, row-major, local dof
  * 3a+i) and load fe = int B^T C eps* of an evaluated element, eps one
- * symmetric 3x3 target strain per quadrature point. */
+ * target strain per quadrature point, packed (sp_eps_pack). */
 struct sp_elem_eval;
 void sp_elastic_element(const struct sp_elem_eval *ev, double E, double nu, const double *eps,
                         double *Ke, double *fe);

@@ -130,3 +130,54 @@ void sp_growth_targets(const sprout_mesh *m, const double *G, double dt, int mod
     for (int e = 0; e < m->ne; e++)
         sp_growth_target(m, e, &G[9 * (size_t)e], dt, mode, s, &eps[9 * (size_t)nq * e]);
 }
+
+void sp_eps_pack(const double t[9], double o[SP_EPS_N])
+{
+    o[0] = t[0], o[1] = t[4], o[2] = t[8];
+    o[3] = t[1] + t[3], o[4] = t[2] + t[6], o[5] = t[5] + t[7];
+}
+
+/* The largest |eigenvalue| of G dt above maxg, or 0 (every eigenvalue is
+ * at most the Frobenius norm: only elements that might exceed the bound
+ * need the eigen-decomposition) */
+static double too_large(const double G[9], double dt, double maxg)
+{
+    double w[3], V[9], A[9], fro = 0;
+    for (int k = 0; k < 9; k++) {
+        A[k] = G[k] * dt;
+        fro += A[k] * A[k];
+    }
+    if (fro <= maxg * maxg)
+        return 0;
+    sp_sym3_eigen(A, w, V);
+    for (int k = 0; k < 3; k++)
+        if (fabs(w[k]) > maxg)
+            return w[k];
+    return 0;
+}
+
+int sp_growth_step(const sprout_mesh *m, const sp_growth_opts *o, unsigned char *flags,
+                   double *eps, double *w_bad)
+{
+    int ne = m->ne, nq = sp_element_nqp(m->type), bad = ne;
+    double r[2];
+    sp_polarity_ranges(m, r);
+    double s = sp_growth_retained(o->retention, o->dt);
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (ne >= SP_PAR_MIN))
+    for (int e = 0; e < ne; e++) {
+        double pe[3], qe[3], G[9], t[9 * SP_MAXQ];
+        flags[e] = sp_polarity_frame(m, o->min_gradient, r, e, pe, qe);
+        sp_growth_tensor(m, e, flags[e], pe, qe, G);
+        if (too_large(G, o->dt, o->max_step) != 0)
+            bad = e < bad ? e : bad;
+        sp_growth_target(m, e, G, o->dt, o->mode, s, t);
+        for (int q = 0; q < nq; q++)
+            sp_eps_pack(&t[9 * q], &eps[SP_EPS_N * ((size_t)nq * e + q)]);
+    }
+    if (bad < ne) {
+        double pe[3], qe[3], G[9];
+        sp_growth_tensor(m, bad, sp_polarity_frame(m, o->min_gradient, r, bad, pe, qe), pe, qe, G);
+        *w_bad = too_large(G, o->dt, o->max_step);
+    }
+    return bad;
+}

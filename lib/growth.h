@@ -23,4 +23,23 @@ void sp_growth_tensor(const sprout_mesh *m, int e, unsigned char flags, const do
 void sp_growth_target(const sprout_mesh *m, int e, const double *G, double dt, int mode,
                       double s, double *eps);
 double sp_growth_retained(double retention, double dt);
+
+/* A target strain as the elastic solve reads it, SP_EPS_N numbers per
+ * quadrature point: t00, t11, t22, t01 + t10, t02 + t20, t12 + t21 (the
+ * stress of t is that of its symmetric part, formed from exactly these
+ * sums: lib/elasticity.c) */
+#define SP_EPS_N 6
+void sp_eps_pack(const double t[9], double o[SP_EPS_N]);
+
+typedef struct sp_growth_opts {
+    double min_gradient, dt, retention, max_step;
+    int mode; /* SP_GROWTH_EXPONENTIAL or SP_GROWTH_LINEAR */
+} sp_growth_opts;
+/* Steps 3-5 in one pass over the elements, with no per-element array but
+ * its results: each element's polarity flags (ne) and target strains (eps:
+ * SP_EPS_N per quadrature point, packed). Returns the lowest element
+ * whose specified strain G dt has an eigenvalue beyond max_step (that
+ * eigenvalue in *w_bad), or ne. */
+int sp_growth_step(const sprout_mesh *m, const sp_growth_opts *o, unsigned char *flags,
+                   double *eps, double *w_bad);
 #endif

@@ -18,23 +18,21 @@
 #include "solver.h"
 
 /* The step's work arrays. The large ones that every step needs (the saved
- * morphogens, the growth tensors that become the target strains, the
- * displacement) come from the context's pool (solver.h), slot k for array
- * k of scratch_slot, and go back to it. The polarity frames are needed
- * only until the growth tensors are made, so they are allocated for that
- * and freed, and nothing per element is held twice: the step's outputs
- * are written straight into the mesh once the step cannot fail any more
- * (commit_outputs), the polarity and growth tensors recomputed there from
- * the same inputs. */
-#define S_NARR 3
+ * morphogens, the displacement) come from the context's pool (solver.h),
+ * slot k for array k of scratch_slot, and go back to it; the target
+ * strains (packed, SP_EPS_N per quadrature point) are the only per-element
+ * array the step makes before the solve, and are freed once the system is
+ * assembled. Nothing per element is held twice: the step's outputs are
+ * written straight into the mesh once the step cannot fail any more
+ * (commit_outputs), the polarity, growth tensors and target strains
+ * recomputed there element by element from the same inputs. */
+#define S_NARR 2
 #define S_NOUT 6 /* the mesh's output arrays a step writes (out_array) */
 typedef struct step_scratch {
     double *saved;          /* nfields * nv: morphogens before the step */
     int *saved_set;
     unsigned char *flags;
-    double *p, *q;          /* 3 ne polarity frames (then freed) */
-    double *G;              /* 9 ne growth tensors, then (T4) the target strains */
-    double *eps;            /* 9 per quadrature point: target strains (G itself for T4) */
+    double *eps;            /* SP_EPS_N per quadrature point: target strains (packed) */
     double *u;              /* 3 nv */
     size_t len[S_NARR];     /* doubles in array k (the step's mesh sizes) */
     int fresh;              /* mesh output arrays this step allocated (mask of out_arrays) */
@@ -46,7 +44,7 @@ _Static_assert(S_NARR <= SP_NPOOL, "the step's arrays need a pool slot each");
 
 static double **scratch_slot(step_scratch *s, int k)
 {
-    double **slot[S_NARR] = {&s->saved, &s->G, &s->u};
+    double **slot[S_NARR] = {&s->saved, &s->u};
     return slot[k];
 }
 
@@ -65,18 +63,16 @@ static double **out_array(sprout_mesh *m, int k, size_t *per)
 static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
 {
     size_t ne = (size_t)m->ne, nv = (size_t)m->nv, nq = (size_t)sp_element_nqp(m->type);
-    size_t len[S_NARR] = {(size_t)m->nfields * nv, 9 * ne, 3 * nv};
+    size_t len[S_NARR] = {(size_t)m->nfields * nv, 3 * nv};
     int ok = 1;
     for (int k = 0; k < S_NARR; k++) {
         s->len[k] = len[k];
         ok &= (*scratch_slot(s, k) = sp_pool_get(sv, k, len[k])) != NULL;
     }
-    s->eps = nq > 1 ? malloc(9 * ne * nq * sizeof *s->eps) : s->G;
-    s->p = malloc((3 * ne + 1) * sizeof *s->p);
-    s->q = malloc((3 * ne + 1) * sizeof *s->q);
+    s->eps = malloc((SP_EPS_N * ne * nq + 1) * sizeof *s->eps);
     s->saved_set = malloc(((size_t)m->nfields + 1) * sizeof *s->saved_set);
     s->flags = malloc((size_t)m->ne + 1);
-    ok &= s->eps && s->p && s->q && s->saved_set && s->flags;
+    ok &= s->eps && s->saved_set && s->flags;
     /* the mesh's output arrays, before anything can fail */
     for (int k = 0; ok && s->keep && k < S_NOUT; k++) {
         size_t per;
@@ -96,32 +92,20 @@ static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
 static void release_assembled(void *ud)
 {
     step_scratch *s = ud;
-    if (s->eps != s->G)
-        free(s->eps);
-    free(s->G);
-    s->eps = s->G = NULL;
-    s->len[1] = 0;
-}
-
-static void free_frames(step_scratch *s)
-{
-    free(s->p);
-    free(s->q);
-    s->p = s->q = NULL;
+    free(s->eps);
+    s->eps = NULL;
 }
 
 /* Back to the pool: the step's own arrays, or (after take) the mesh's
  * previous displacement rate, which has the same size. */
 static void scratch_put(sp_solver *sv, step_scratch *s)
 {
-    if (s->eps != s->G)
-        free(s->eps);
+    free(s->eps);
     s->eps = NULL;
     for (int k = 0; k < S_NARR; k++) {
         sp_pool_put(sv, k, *scratch_slot(s, k), s->len[k]);
         *scratch_slot(s, k) = NULL;
     }
-    free_frames(s);
     free(s->saved_set);
     free(s->flags);
 }
@@ -396,9 +380,10 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     sp_geom_free(geom);
 
     /* 3-5. polarity, specified growth, target strain */
-    sp_polarity_frames(m, SP_OPT(ctx, SP_OPT_MIN_GRADIENT), s.flags, s.p, s.q);
-    sp_growth_tensors(m, s.flags, s.p, s.q, s.G);
-    free_frames(&s);
+    double maxg = SP_OPT(ctx, SP_OPT_MAX_STEP_GROWTH), wbad = 0;
+    sp_growth_opts go = {SP_OPT(ctx, SP_OPT_MIN_GRADIENT), dt, SP_OPT(ctx, SP_OPT_RETENTION), maxg,
+                         (int)SP_OPT(ctx, SP_OPT_GROWTH_MODE)};
+    int bad = sp_growth_step(m, &go, s.flags, s.eps, &wbad);
     if (!m->warned_unpolarised) { /* say once where anisotropic rates found no polarity */
         int first = 0;
         double k[3];
@@ -412,29 +397,13 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
                    step, n, ne, first, k[0], k[1], k[2], (k[0] + k[1] + k[2]) / 3);
         }
     }
-    double maxg = SP_OPT(ctx, SP_OPT_MAX_STEP_GROWTH);
-    for (int e = 0; e < ne; e++) {
-        double w[3], V[9], A[9], fro = 0;
-        for (int k = 0; k < 9; k++) {
-            A[k] = s.G[9 * e + k] * dt;
-            fro += A[k] * A[k];
-        }
-        /* every eigenvalue is at most the Frobenius norm: only elements
-         * that might exceed the bound need the eigen-decomposition */
-        if (fro <= maxg * maxg)
-            continue;
-        sp_sym3_eigen(A, w, V);
-        for (int k = 0; k < 3; k++)
-            if (fabs(w[k]) > maxg) {
-                rc = sp_error(ctx, SPROUT_ESTEP,
-                              "step %d: element %d would grow by %.3g in one step (rate %.3g x dt "
-                              "%.3g), above max_step_growth %.3g: reduce dt",
-                              step, e, w[k], w[k] / dt, dt, maxg);
-                goto fail;
-            }
+    if (bad < ne) {
+        rc = sp_error(ctx, SPROUT_ESTEP,
+                      "step %d: element %d would grow by %.3g in one step (rate %.3g x dt "
+                      "%.3g), above max_step_growth %.3g: reduce dt",
+                      step, bad, wbad, wbad / dt, dt, maxg);
+        goto fail;
     }
-    sp_growth_targets(m, s.G, dt, (int)SP_OPT(ctx, SP_OPT_GROWTH_MODE),
-                      SP_OPT(ctx, SP_OPT_RETENTION), s.eps);
 
     /* 6. elastic solve */
     sp_elastic_result er;

@@ -54,7 +54,7 @@ static void assemble(const sprout_mesh *m, const sp_pattern *p, double *vals,
                          m->x[3 * c[3] + 2]) / 4;
             E = cz > 0.3 ? contrast : 1;
         }
-        static const double zero_strain[9 * SP_MAXQ];
+        static const double zero_strain[6 * SP_MAXQ];
         double fe[18];
         sp_elastic_element(&ev, E, nu, zero_strain, Ke, fe);
         sp_pattern_add(p, e, &m->conn[4 * e], Ke, vals, pin);

@@ -11,6 +11,7 @@
 
 #include "check.h"
 #include "elasticity.h"
+#include "growth.h"
 #include "element.h"
 #include "sprout.h"
 
@@ -380,7 +381,8 @@ static void element_stiffness(sprout_ctx *ctx)
     for (int e = 0; e < sprout_mesh_num_elements(m); e++) {
         sp_elem_eval ev;
         CHECK(sp_element_eval(m, sprout_mesh_positions(m), e, &ev) == 0);
-        double eps[9] = {0.3, 0.1, 0, 0.1, -0.2, 0.05, 0, 0.05, 0.7}, Ke[144], fe[12];
+        double t[9] = {0.3, 0.1, 0, 0.1, -0.2, 0.05, 0, 0.05, 0.7}, eps[SP_EPS_N], Ke[144], fe[12];
+        sp_eps_pack(t, eps);
         sp_elastic_element(&ev, 2.0, 0.3, eps, Ke, fe);
         for (int i = 0; i < 12; i++)
             for (int j = 0; j < 12; j++)
