@@ -1462,15 +1462,32 @@ static int alloc_work(amg_level *L)
     return L->x && L->b && L->r ? 0 : -1;
 }
 
+static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, double **release,
+                 const double *coords, const unsigned char *pinned, const sp_amg_opts *opts,
+                 sp_amg **out);
+
 int sp_amg_setup(sprout_ctx *ctx, const sp_pattern *p, const double *values,
                  const double *coords, const unsigned char *pinned, sp_amg **out)
 {
-    return sp_amg_setup_opts(ctx, p, values, coords, pinned, NULL, out);
+    return setup(ctx, p, values, NULL, coords, pinned, NULL, out);
 }
 
 int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values,
                       const double *coords, const unsigned char *pinned,
                       const sp_amg_opts *opts, sp_amg **out)
+{
+    return setup(ctx, p, values, NULL, coords, pinned, opts, out);
+}
+
+int sp_amg_setup_release(sprout_ctx *ctx, const sp_pattern *p, double **values,
+                         const double *coords, const unsigned char *pinned, sp_amg **out)
+{
+    return setup(ctx, p, *values, values, coords, pinned, NULL, out);
+}
+
+static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, double **release,
+                 const double *coords, const unsigned char *pinned, const sp_amg_opts *opts,
+                 sp_amg **out)
 {
     double t0 = sp_now(), t;
     *out = NULL;
@@ -1505,6 +1522,10 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
     if (!g->perm || bfs_order(p, g->perm) ||
         convert_fine(p, values, pinned, g->perm, &L0->A))
         goto oom;
+    if (release) {
+        free(*release);
+        *release = NULL;
+    }
     g->st.t_convert = sp_now() - t0;
     /* the near-null space of level 0 */
     int nns = bs == 3 && coords ? 6 : bs;

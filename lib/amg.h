@@ -70,6 +70,11 @@ int sp_amg_setup_opts(sprout_ctx *ctx, const sp_pattern *p, const double *values
                       const sp_amg_opts *opts, sp_amg **out);
 int sp_amg_setup(sprout_ctx *ctx, const sp_pattern *p, const double *values,
                  const double *coords, const unsigned char *pinned, sp_amg **out);
+/* The same, freeing *values (setting it NULL) as soon as the hierarchy has
+ * its own copy of them, so that the caller's matrix is not held beside the
+ * setup's transients; the caller makes its values again afterwards. */
+int sp_amg_setup_release(sprout_ctx *ctx, const sp_pattern *p, double **values,
+                         const double *coords, const unsigned char *pinned, sp_amg **out);
 /* z = M^-1 r: one V-cycle from a zero guess (z and r may not alias). */
 void sp_amg_apply(const sp_amg *amg, const double *r, double *z);
 void sp_amg_destroy(sp_amg **amg);

@@ -135,7 +135,7 @@ static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_lins
     (void)analysed;
     sp_solve_opts so = {SP_OPT(ctx, SP_OPT_TOLERANCE), SP_OPT(ctx, SP_OPT_SOLVER) == SP_SOLVER_STALE, 10, 40,
                         sp_use_amg(ctx, m), m->x, skip, NULL, 0, {as.mfac, as.lfac},
-                        NULL, 0, 0, 0, NULL, 0}; /* assembled whole on every rank */
+                        NULL, 0, 0, 0, NULL, 0, NULL, NULL}; /* assembled whole on every rank */
     if ((rc = sp_linsys_solve(ctx, ls, b, c, &so, &si)))
         goto done;
     memcpy(f->v, c, (size_t)nv * sizeof *c);

@@ -328,7 +328,9 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
         return;
     /* the k products in one pass over the matrix, then every inner
      * product in one pass over the vectors */
-    if (!sv->aw && !(sv->aw = malloc((size_t)SP_NHIST * n * sizeof *sv->aw)))
+    /* the products only while the guess is made: not held beside the
+     * assembly that comes before it */
+    if (!(sv->aw = malloc((size_t)SP_NHIST * n * sizeof *sv->aw)))
         return;
     double *wk[SP_NHIST];
     for (int i = 0; i < k; i++)
@@ -345,6 +347,8 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
     /* the combination's coefficients (solver.c) */
     int keep = sp_guess_coefficients(G, r, k, a);
     sp_guess_combine(a, keep, (const double *const *)sv->hist, 0, (size_t)n, u);
+    free(sv->aw);
+    sv->aw = NULL;
 }
 
 static void remember(sp_solver *sv, const double *u, int n)
@@ -381,6 +385,7 @@ typedef struct assembly {
     double E0, nu;
     int nq;
     int split, e0, e1; /* assemble only the elements [e0, e1) (this MPI rank's) */
+    int values_only;   /* the matrix alone (f NULL, eps NULL): remake_values */
 } assembly;
 
 /* A linear tet none of whose dofs is pinned, added straight into the
@@ -433,16 +438,39 @@ static int assemble_element(void *ud, int e)
     int pinned = 0;
     for (int a = 0; a < ev.nn; a++)
         pinned |= as->pin[3 * c[a]] | as->pin[3 * c[a] + 1] | as->pin[3 * c[a] + 2];
+    static const double zero[SP_EPS_N * SP_MAXQ];
+    const double *eps = as->values_only ? zero : &as->eps[SP_EPS_N * (size_t)as->nq * e];
     if (m->type == SPROUT_T4 && as->nq == 1 && !pinned) {
-        add_free_tet(as, e, &ev, E, &as->eps[SP_EPS_N * (size_t)e], fe);
+        add_free_tet(as, e, &ev, E, eps, fe);
     } else {
-        sp_elastic_element(&ev, E, as->nu, &as->eps[SP_EPS_N * (size_t)as->nq * e], Ke, fe);
+        sp_elastic_element(&ev, E, as->nu, eps, Ke, fe);
         sp_pattern_add(as->pat, e, c, Ke, as->vals, as->pin);
     }
+    if (as->values_only)
+        return 0;
     for (int a = 0; a < ev.nn; a++)
         for (int i = 0; i < 3; i++)
             if (!as->pin[3 * c[a] + i])
                 as->f[3 * c[a] + i] += fe[3 * a + i];
+    return 0;
+}
+
+/* The matrix again, for an AMG setup that freed it (sp_solve_opts.remake):
+ * the same elements, moduli and pins, so the same numbers */
+static int remake_values(void *ud, double *vals)
+{
+    assembly as = *(const assembly *)ud;
+    const sp_pattern *pat = as.pat;
+    size_t nval = sp_pattern_nvalues(pat);
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (nval >= SP_PAR_MIN))
+    for (size_t i = 0; i < nval; i++)
+        vals[i] = 0;
+    as.vals = vals, as.f = NULL, as.eps = NULL, as.geom = NULL, as.values_only = 1;
+    if (sp_pattern_foreach(pat, assemble_element, &as) >= 0)
+        return -1;
+    for (int d = 0; d < pat->n; d++)
+        if (as.pin[d])
+            *sp_pattern_diag(pat, vals, d) = 1.0;
     return 0;
 }
 
@@ -522,7 +550,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
     assembly as = {m, pat, geom, vals, f, pin, eps, SP_OPT(ctx, SP_OPT_YOUNG),
-                   SP_OPT(ctx, SP_OPT_POISSON), nq, split, e0, e1};
+                   SP_OPT(ctx, SP_OPT_POISSON), nq, split, e0, e1, 0};
     int bad = sp_pattern_foreach(pat, assemble_element, &as);
     if (split) { /* every rank stops at the same element, or none does */
         bad = sp_petsc_min(bad < 0 ? INT_MAX : bad);
@@ -564,7 +592,8 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
                         (int)SP_OPT(ctx, SP_OPT_AMG_REFRESH_ITERATIONS), sp_use_amg(ctx, m), m->x,
                         pin, m->young, m->young ? (size_t)m->ne : 0, {as.E0, as.nu},
                         split ? m->conn : NULL, m->type, e0, e1, (const double *const *)sv->hist,
-                        split && !user && sv->n_prev == n ? sv->nhist : 0};
+                        split && !user && sv->n_prev == n ? sv->nhist : 0,
+                        split ? NULL : remake_values, &as};
     if ((rc = sp_linsys_solve(ctx, ls, f, u, &so, &si)))
         goto done;
     res->relres = si.relres;
@@ -620,7 +649,7 @@ int sp_elastic_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
     assembly as = {&view, pat,          &geom,        vals, f, in->pinned,
-                   eps,   in->param[0], in->param[1], nq,   0, 0,          0};
+                   eps,   in->param[0], in->param[1], nq,   0, 0,          0, 0};
     int bad = sp_pattern_foreach(pat, assemble_element, &as);
     if (bad >= 0) {
         rc = sp_error(ctx, SPROUT_EINVAL, "the saved elastic preconditioner: element %d is "

@@ -140,8 +140,7 @@ int sp_linsys_setup(sprout_ctx *ctx, sp_linsys *ls, const sprout_mesh *m, int bs
             return rc;
         size_t nval = sp_pattern_nvalues(&ls->pat);
         ls->vals = malloc((nval ? nval : 1) * sizeof *ls->vals);
-        ls->work = malloc(5 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work);
-        if (!ls->vals || !ls->work) {
+        if (!ls->vals) {
             drop_symbolic(ls);
             return sp_error(ctx, SPROUT_ENOMEM, "out of memory allocating the %d x %d matrix",
                             ls->pat.n, ls->pat.n);
@@ -336,12 +335,20 @@ static int pcg_loop(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, 
 static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, double tol, int maxit,
                double bn, int *its, double *relres, int *rc)
 {
+    /* the iteration's vectors only while it runs (not held beside the
+     * next step's assembly) */
+    if (!(ls->work = malloc(5 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work))) {
+        *rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the solve (%d unknowns)", ls->pat.n);
+        return 1;
+    }
     /* CHOLMOD's triangular solves call the BLAS */
     if (!ls->use_amg)
         sp_blas_serial_begin();
     int failed = pcg_loop(ctx, ls, b, x, tol, maxit, bn, its, relres, rc);
     if (!ls->use_amg)
         sp_blas_serial_end();
+    free(ls->work);
+    ls->work = NULL;
     return failed;
 }
 
@@ -358,7 +365,25 @@ static int renew(sprout_ctx *ctx, sp_linsys *ls, const sp_solve_opts *o, sp_solv
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory recording the preconditioner's inputs");
     if (o->use_amg) {
         sp_amg_destroy(&ls->amg);
-        if ((rc = sp_amg_setup(ctx, &ls->pat, ls->vals, o->coords, o->pinned, &ls->amg)))
+        if (o->remake) {
+            rc = sp_amg_setup_release(ctx, &ls->pat, &ls->vals, o->coords, o->pinned, &ls->amg);
+            if (!ls->vals) {
+                size_t nval = sp_pattern_nvalues(&ls->pat);
+                ls->vals = malloc((nval ? nval : 1) * sizeof *ls->vals);
+                if (!ls->vals) {
+                    sp_amg_destroy(&ls->amg);
+                    drop_symbolic(ls); /* the next setup makes the pattern again */
+                    return rc ? rc : sp_error(ctx, SPROUT_ENOMEM, "out of memory remaking the matrix");
+                }
+                int bad = o->remake(o->remake_ud, ls->vals);
+                if (!rc && bad)
+                    rc = sp_error(ctx, SPROUT_ESOLVE, "the matrix could not be remade after the "
+                                                      "AMG setup");
+            }
+        } else {
+            rc = sp_amg_setup(ctx, &ls->pat, ls->vals, o->coords, o->pinned, &ls->amg);
+        }
+        if (rc)
             return rc;
         ls->factor_valid = 1;
         ls->refactor_next = 0;

@@ -60,6 +60,13 @@ typedef struct sp_solve_opts {
      * the serial elastic solve does itself (no rank holds the whole matrix) */
     const double *const *hist;
     int nhist;
+    /* the caller can make the matrix's values again (remake(remake_ud,
+     * values): the pattern's values from zero, the same numbers): an AMG
+     * setup then frees them while it builds the hierarchy and has them
+     * remade after, so that the matrix is not held beside its transients
+     * (NULL: they are kept) */
+    int (*remake)(void *ud, double *values);
+    void *remake_ud;
 } sp_solve_opts;
 
 /* What the preconditioner in use was built from: the values the caller
@@ -111,7 +118,8 @@ typedef struct sp_solver {
 #define SP_NHIST 4
     double *hist[SP_NHIST]; /* the last displacement increments, newest first: */
     int nhist, n_prev;      /* the next initial guess is their Galerkin combination */
-    double *aw;             /* SP_NHIST * n_prev: their products with the matrix */
+    double *aw;             /* SP_NHIST * n_prev: their products with the matrix (only
+                               while the guess is made) */
 } sp_solver;
 int sp_solver_get(sprout_ctx *ctx, sp_solver **out);
 /* The coefficients a (k) of the energy-optimal combination of k earlier

@@ -555,7 +555,7 @@ static void bench(sprout_ctx *ctx, int nres, const int *res, int cholmod, const 
             memset(x, 0, (size_t)n * sizeof *x);
             double c0 = sp_now(), v0 = cpu_now();
             sp_solve_opts so = {1e-10, 0, 10, 40, 0, NULL, NULL, NULL, 0, {0, 0},
-                                NULL, 0, 0, 0, NULL, 0};
+                                NULL, 0, 0, 0, NULL, 0, NULL, NULL};
             CHECK_OK(ctx, sp_linsys_solve(ctx, ls, b, x, &so, &si));
             double c1 = sp_now(), tf = si.t_factor, v1 = cpu_now();
             /* a stale-factor solve (the factor reused): the cost of solves */
