@@ -381,7 +381,8 @@ typedef struct assembly {
     const sp_geom *geom;
     double *vals, *f;
     const unsigned char *pin;
-    const double *eps;
+    const double *eps;           /* packed target strains, or NULL: from gs */
+    const sp_growth_src *gs;     /* each element's target strains as it is assembled */
     double E0, nu;
     int nq;
     int split, e0, e1; /* assemble only the elements [e0, e1) (this MPI rank's) */
@@ -439,7 +440,16 @@ static int assemble_element(void *ud, int e)
     for (int a = 0; a < ev.nn; a++)
         pinned |= as->pin[3 * c[a]] | as->pin[3 * c[a] + 1] | as->pin[3 * c[a] + 2];
     static const double zero[SP_EPS_N * SP_MAXQ];
-    const double *eps = as->values_only ? zero : &as->eps[SP_EPS_N * (size_t)as->nq * e];
+    double own[SP_EPS_N * SP_MAXQ];
+    const double *eps = zero;
+    if (as->values_only)
+        ;
+    else if (as->eps)
+        eps = &as->eps[SP_EPS_N * (size_t)as->nq * e];
+    else if (!sp_growth_element(as->gs, e, own))
+        eps = own;
+    else
+        return 0; /* growth too large: the solve reports it (its flag) */
     if (m->type == SPROUT_T4 && as->nq == 1 && !pinned) {
         add_free_tet(as, e, &ev, E, eps, fe);
     } else {
@@ -465,7 +475,7 @@ static int remake_values(void *ud, double *vals)
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (nval >= SP_PAR_MIN))
     for (size_t i = 0; i < nval; i++)
         vals[i] = 0;
-    as.vals = vals, as.f = NULL, as.eps = NULL, as.geom = NULL, as.values_only = 1;
+    as.vals = vals, as.f = NULL, as.eps = NULL, as.gs = NULL, as.geom = NULL, as.values_only = 1;
     if (sp_pattern_foreach(pat, assemble_element, &as) >= 0)
         return -1;
     for (int d = 0; d < pat->n; d++)
@@ -475,23 +485,21 @@ static int remake_values(void *ud, double *vals)
 }
 
 int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
-                     const double *eps, double *u, sp_elastic_result *res,
-                     void (*assembled)(void *ud), void *ud)
+                     const sp_growth_src *gs, double *u, sp_elastic_result *res)
 {
     int rc = SPROUT_OK, n = 3 * m->nv, nq = sp_element_nqp(m->type);
     double t0 = sp_now();
     unsigned char *pin = calloc((size_t)n, 1);
-    double *f = calloc((size_t)n, sizeof *f);
+    double *f = calloc((size_t)n, sizeof *f), *eps = NULL;
     memset(res, 0, sizeof *res);
+    res->too_large = -1;
     if (!pin || !f) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
         goto done;
     }
     /* no target strain anywhere (e.g. a set-up phase): u = 0, no solve */
-    int any = 0;
-    for (size_t i = 0; i < (size_t)SP_EPS_N * nq * m->ne && !any; i++)
-        any = eps[i] != 0;
-    if (!any) {
+    if (!sp_growth_any(gs)) {
+        memset(gs->flags, 0, (size_t)m->ne); /* no polarity asked for */
         memset(u, 0, (size_t)n * sizeof *u);
         goto done;
     }
@@ -538,6 +546,17 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
         }
         if (nranks > 1) {
             split = 1;
+            /* the target strains made whole, for the check */
+            if (!(eps = malloc(((size_t)SP_EPS_N * nq * m->ne + 1) * sizeof *eps))) {
+                rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
+                goto done;
+            }
+            int big = sp_growth_step(gs, eps);
+            if (big < m->ne) {
+                res->too_large = big;
+                rc = SPROUT_ESTEP;
+                goto done;
+            }
             const double *arr[3] = {m->x, eps, m->young};
             size_t len[3] = {(size_t)3 * m->nv, (size_t)SP_EPS_N * nq * m->ne, (size_t)m->ne};
             if ((rc = sp_petsc_check_replicas(ctx, "elastic", n, 3, arr, len)))
@@ -549,9 +568,19 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
         goto done;
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
-    assembly as = {m, pat, geom, vals, f, pin, eps, SP_OPT(ctx, SP_OPT_YOUNG),
+    assembly as = {m, pat, geom, vals, f, pin, eps, gs, SP_OPT(ctx, SP_OPT_YOUNG),
                    SP_OPT(ctx, SP_OPT_POISSON), nq, split, e0, e1, 0};
     int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    free(eps);
+    eps = NULL;
+    if (!split) /* the lowest element whose growth is too large, if any */
+        for (int e = 0; e < m->ne && res->too_large < 0; e++)
+            if (gs->flags[e] & SP_GROWTH_TOO_LARGE)
+                res->too_large = e;
+    if (res->too_large >= 0) {
+        rc = SPROUT_ESTEP;
+        goto done;
+    }
     if (split) { /* every rank stops at the same element, or none does */
         bad = sp_petsc_min(bad < 0 ? INT_MAX : bad);
         bad = bad == INT_MAX ? -1 : bad;
@@ -568,8 +597,6 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
             *sp_pattern_diag(pat, vals, d) = 1.0;
     if (split && (rc = sp_petsc_sum(ctx, f, n)))
         goto done;
-    if (assembled)
-        assembled(ud);
     double t1 = sp_now();
     res->t_assembly = t1 - t0;
     /* initial guess: the energy-optimal combination of the last few steps'
@@ -619,6 +646,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
 done:
     free(pin);
     free(f);
+    free(eps);
     return rc;
 }
 
@@ -649,7 +677,7 @@ int sp_elastic_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
     double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
     assembly as = {&view, pat,          &geom,        vals, f, in->pinned,
-                   eps,   in->param[0], in->param[1], nq,   0, 0,          0, 0};
+                   eps,   NULL, in->param[0], in->param[1], nq, 0, 0,    0, 0};
     int bad = sp_pattern_foreach(pat, assemble_element, &as);
     if (bad >= 0) {
         rc = sp_error(ctx, SPROUT_EINVAL, "the saved elastic preconditioner: element %d is "

@@ -5,23 +5,25 @@
 #include "element.h"
 #include "solver.h"
 
+struct sp_growth_src;
 typedef struct sp_elastic_result {
     double t_assembly, t_factor, t_solve, relres;
     int symbolic, factorized, iterations;
     int assembled; /* elements this rank assembled (all, unless split across MPI ranks) */
+    int too_large; /* SPROUT_ESTEP: the lowest element growing too much in one step, else -1 */
 } sp_elastic_result;
 
 /* Solve for the displacement increment u (3*nv) minimising
  * W(u) = 1/2 sum_e int (eps(u) - eps*_e) : C : (eps(u) - eps*_e) dV on the
- * current geometry. eps: per element quadrature point, packed as growth.h's
- * sp_eps_pack (SP_EPS_N numbers). Rigid motions are
- * removed as formulation step 6 says (or the mesh's fixed axes used).
- * assembled (may be NULL) is called with ud once the system is assembled,
- * before the linear solve: from then on neither eps nor the geometry
- * cache is read again (the cache may be emptied: the rest evaluates). */
+ * current geometry, each element's target strains eps*_e made from gs as
+ * the element is assembled (and its polarity flags recorded in
+ * gs->flags): no per-element array is made. An element whose growth is
+ * too large (max_step_growth) stops the solve with SPROUT_ESTEP and the
+ * lowest such element in res->too_large (the caller says so). Rigid
+ * motions are removed as formulation step 6 says (or the mesh's fixed
+ * axes used). */
 int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
-                     const double *eps, double *u, sp_elastic_result *res,
-                     void (*assembled)(void *ud), void *ud);
+                     const struct sp_growth_src *gs, double *u, sp_elastic_result *res);
 /* The displacement gradient H_ij = du_i/dx_j of element e (volume mean
  * over its quadrature points), on the current geometry. */
 void sp_elastic_gradient(const sprout_mesh *m, const sp_geom *geom, int e, const double *u,

@@ -82,7 +82,7 @@ int sp_growth_unpolarised(const sprout_mesh *m, const unsigned char *flags, int 
                  *KR = m->fields[SP_F_KPER].v;
     int kpar2_set = m->fields[SP_F_KPAR2].was_set, n = 0;
     for (int e = 0; e < m->ne; e++) {
-        if (flags[e])
+        if (flags[e] & (SP_POL_P | SP_POL_Q))
             continue;
         double kpar = elem_mean(m, e, KP), kper = elem_mean(m, e, KR);
         double kpar2 = kpar2_set ? elem_mean(m, e, KP2) : kper;
@@ -156,28 +156,63 @@ static double too_large(const double G[9], double dt, double maxg)
     return 0;
 }
 
-int sp_growth_step(const sprout_mesh *m, const sp_growth_opts *o, unsigned char *flags,
-                   double *eps, double *w_bad)
+void sp_growth_prepare(const sprout_mesh *m, const sp_growth_opts *o, sp_growth_src *src,
+                       unsigned char *flags)
 {
-    int ne = m->ne, nq = sp_element_nqp(m->type), bad = ne;
-    double r[2];
-    sp_polarity_ranges(m, r);
-    double s = sp_growth_retained(o->retention, o->dt);
+    src->m = m;
+    src->o = *o;
+    sp_polarity_ranges(m, src->r);
+    src->s = sp_growth_retained(o->retention, o->dt);
+    src->flags = flags;
+}
+
+int sp_growth_element(const sp_growth_src *src, int e, double *eps)
+{
+    const sprout_mesh *m = src->m;
+    int nq = sp_element_nqp(m->type);
+    double pe[3], qe[3], G[9], t[9 * SP_MAXQ];
+    unsigned char fl = sp_polarity_frame(m, src->o.min_gradient, src->r, e, pe, qe);
+    sp_growth_tensor(m, e, fl, pe, qe, G);
+    int big = too_large(G, src->o.dt, src->o.max_step) != 0;
+    src->flags[e] = fl | (big ? SP_GROWTH_TOO_LARGE : 0);
+    sp_growth_target(m, e, G, src->o.dt, src->o.mode, src->s, t);
+    for (int q = 0; q < nq; q++)
+        sp_eps_pack(&t[9 * q], &eps[SP_EPS_N * q]);
+    return big;
+}
+
+double sp_growth_excess(const sp_growth_src *src, int e)
+{
+    double pe[3], qe[3], G[9];
+    unsigned char fl = sp_polarity_frame(src->m, src->o.min_gradient, src->r, e, pe, qe);
+    sp_growth_tensor(src->m, e, fl, pe, qe, G);
+    return too_large(G, src->o.dt, src->o.max_step);
+}
+
+int sp_growth_any(const sp_growth_src *src)
+{
+    const sprout_mesh *m = src->m;
+    const double *KP = m->fields[SP_F_KPAR].v, *KP2 = m->fields[SP_F_KPAR2].v,
+                 *KR = m->fields[SP_F_KPER].v;
+    int kpar2_set = m->fields[SP_F_KPAR2].was_set;
+    for (int i = 0; i < m->nv; i++)
+        if (KP[i] != 0 || KR[i] != 0 || (kpar2_set && KP2[i] != 0))
+            return 1;
+    if (src->s > 0) {
+        size_t n = (size_t)9 * sp_element_nqp(m->type) * m->ne;
+        for (size_t i = 0; i < n; i++)
+            if (m->resid[i] != 0)
+                return 1;
+    }
+    return 0;
+}
+
+int sp_growth_step(const sp_growth_src *src, double *eps)
+{
+    int ne = src->m->ne, nq = sp_element_nqp(src->m->type), bad = ne;
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (ne >= SP_PAR_MIN))
-    for (int e = 0; e < ne; e++) {
-        double pe[3], qe[3], G[9], t[9 * SP_MAXQ];
-        flags[e] = sp_polarity_frame(m, o->min_gradient, r, e, pe, qe);
-        sp_growth_tensor(m, e, flags[e], pe, qe, G);
-        if (too_large(G, o->dt, o->max_step) != 0)
+    for (int e = 0; e < ne; e++)
+        if (sp_growth_element(src, e, &eps[SP_EPS_N * (size_t)nq * e]))
             bad = e < bad ? e : bad;
-        sp_growth_target(m, e, G, o->dt, o->mode, s, t);
-        for (int q = 0; q < nq; q++)
-            sp_eps_pack(&t[9 * q], &eps[SP_EPS_N * ((size_t)nq * e + q)]);
-    }
-    if (bad < ne) {
-        double pe[3], qe[3], G[9];
-        sp_growth_tensor(m, bad, sp_polarity_frame(m, o->min_gradient, r, bad, pe, qe), pe, qe, G);
-        *w_bad = too_large(G, o->dt, o->max_step);
-    }
     return bad;
 }

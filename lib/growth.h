@@ -35,11 +35,29 @@ typedef struct sp_growth_opts {
     double min_gradient, dt, retention, max_step;
     int mode; /* SP_GROWTH_EXPONENTIAL or SP_GROWTH_LINEAR */
 } sp_growth_opts;
-/* Steps 3-5 in one pass over the elements, with no per-element array but
- * its results: each element's polarity flags (ne) and target strains (eps:
- * SP_EPS_N per quadrature point, packed). Returns the lowest element
- * whose specified strain G dt has an eigenvalue beyond max_step (that
- * eigenvalue in *w_bad), or ne. */
-int sp_growth_step(const sprout_mesh *m, const sp_growth_opts *o, unsigned char *flags,
-                   double *eps, double *w_bad);
+/* Steps 3-5 element by element (the elastic assembly asks for each
+ * element's target strains as it goes, so that no per-element array is
+ * made): the mesh, the options, what they need from the whole mesh (the
+ * polariser ranges, the retained fraction s), and where the elements'
+ * polarity flags go (ne). */
+typedef struct sp_growth_src {
+    const sprout_mesh *m;
+    sp_growth_opts o;
+    double r[2], s;
+    unsigned char *flags;
+} sp_growth_src;
+#define SP_GROWTH_TOO_LARGE 0x80 /* a flag: G dt has an eigenvalue beyond max_step */
+void sp_growth_prepare(const sprout_mesh *m, const sp_growth_opts *o, sp_growth_src *src,
+                       unsigned char *flags);
+/* Element e: its flags (with SP_GROWTH_TOO_LARGE if so, and then returns
+ * 1) and packed target strains (eps: SP_EPS_N per quadrature point). */
+int sp_growth_element(const sp_growth_src *src, int e, double *eps);
+/* That eigenvalue of element e's G dt beyond max_step (0 if none). */
+double sp_growth_excess(const sp_growth_src *src, int e);
+/* 0 if no element has a target strain (all growth rates zero, no
+ * retained residual strain): then every one is exactly zero. */
+int sp_growth_any(const sp_growth_src *src);
+/* Every element into eps (SP_EPS_N per quadrature point): returns the
+ * lowest element whose growth is too large, or ne. */
+int sp_growth_step(const sp_growth_src *src, double *eps);
 #endif

@@ -19,9 +19,9 @@
 
 /* The step's work arrays. The large ones that every step needs (the saved
  * morphogens, the displacement) come from the context's pool (solver.h),
- * slot k for array k of scratch_slot, and go back to it; the target
- * strains (packed, SP_EPS_N per quadrature point) are the only per-element
- * array the step makes before the solve, and are freed once the system is
+ * slot k for array k of scratch_slot, and go back to it; before the solve
+ * the step makes no per-element array but the polarity flags (one byte):
+ * each element's target strains are made as the elastic system is
  * assembled. Nothing per element is held twice: the step's outputs are
  * written straight into the mesh once the step cannot fail any more
  * (commit_outputs), the polarity, growth tensors and target strains
@@ -32,7 +32,6 @@ typedef struct step_scratch {
     double *saved;          /* nfields * nv: morphogens before the step */
     int *saved_set;
     unsigned char *flags;
-    double *eps;            /* SP_EPS_N per quadrature point: target strains (packed) */
     double *u;              /* 3 nv */
     size_t len[S_NARR];     /* doubles in array k (the step's mesh sizes) */
     int fresh;              /* mesh output arrays this step allocated (mask of out_arrays) */
@@ -62,17 +61,16 @@ static double **out_array(sprout_mesh *m, int k, size_t *per)
 
 static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
 {
-    size_t ne = (size_t)m->ne, nv = (size_t)m->nv, nq = (size_t)sp_element_nqp(m->type);
+    size_t ne = (size_t)m->ne, nv = (size_t)m->nv;
     size_t len[S_NARR] = {(size_t)m->nfields * nv, 3 * nv};
     int ok = 1;
     for (int k = 0; k < S_NARR; k++) {
         s->len[k] = len[k];
         ok &= (*scratch_slot(s, k) = sp_pool_get(sv, k, len[k])) != NULL;
     }
-    s->eps = malloc((SP_EPS_N * ne * nq + 1) * sizeof *s->eps);
     s->saved_set = malloc(((size_t)m->nfields + 1) * sizeof *s->saved_set);
     s->flags = malloc((size_t)m->ne + 1);
-    ok &= s->eps && s->saved_set && s->flags;
+    ok &= s->saved_set && s->flags;
     /* the mesh's output arrays, before anything can fail */
     for (int k = 0; ok && s->keep && k < S_NOUT; k++) {
         size_t per;
@@ -85,23 +83,10 @@ static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
     return ok;
 }
 
-/* Once the elastic system is assembled the step needs the target strains
- * no more (the outputs remake them element by element): they are freed,
- * not kept for the next step, so that they do not sit beside the solver's
- * matrix and hierarchy while it solves (the next step maps them again) */
-static void release_assembled(void *ud)
-{
-    step_scratch *s = ud;
-    free(s->eps);
-    s->eps = NULL;
-}
-
 /* Back to the pool: the step's own arrays, or (after take) the mesh's
  * previous displacement rate, which has the same size. */
 static void scratch_put(sp_solver *sv, step_scratch *s)
 {
-    free(s->eps);
-    s->eps = NULL;
     for (int k = 0; k < S_NARR; k++) {
         sp_pool_put(sv, k, *scratch_slot(s, k), s->len[k]);
         *scratch_slot(s, k) = NULL;
@@ -379,12 +364,17 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     st.t_diffusion = sp_now() - t2;
     sp_geom_free(geom);
 
-    /* 3-5. polarity, specified growth, target strain */
-    double maxg = SP_OPT(ctx, SP_OPT_MAX_STEP_GROWTH), wbad = 0;
+    /* 3-6. polarity, specified growth and target strain of each element
+     * as the elastic system is assembled, then the elastic solve */
+    double maxg = SP_OPT(ctx, SP_OPT_MAX_STEP_GROWTH);
     sp_growth_opts go = {SP_OPT(ctx, SP_OPT_MIN_GRADIENT), dt, SP_OPT(ctx, SP_OPT_RETENTION), maxg,
                          (int)SP_OPT(ctx, SP_OPT_GROWTH_MODE)};
-    int bad = sp_growth_step(m, &go, s.flags, s.eps, &wbad);
-    if (!m->warned_unpolarised) { /* say once where anisotropic rates found no polarity */
+    sp_growth_src gs;
+    sp_growth_prepare(m, &go, &gs, s.flags);
+    sp_elastic_result er;
+    rc = sp_elastic_solve(ctx, m, solver->elastic, geom, &gs, s.u, &er);
+    if ((rc == SPROUT_OK || er.too_large >= 0) && !m->warned_unpolarised) {
+        /* say once where anisotropic rates found no polarity */
         int first = 0;
         double k[3];
         int n = sp_growth_unpolarised(m, s.flags, &first, k);
@@ -397,18 +387,15 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
                    step, n, ne, first, k[0], k[1], k[2], (k[0] + k[1] + k[2]) / 3);
         }
     }
-    if (bad < ne) {
+    if (er.too_large >= 0) {
+        double w = sp_growth_excess(&gs, er.too_large);
         rc = sp_error(ctx, SPROUT_ESTEP,
                       "step %d: element %d would grow by %.3g in one step (rate %.3g x dt "
                       "%.3g), above max_step_growth %.3g: reduce dt",
-                      step, bad, wbad, wbad / dt, dt, maxg);
+                      step, er.too_large, w, w / dt, dt, maxg);
         goto fail;
     }
-
-    /* 6. elastic solve */
-    sp_elastic_result er;
-    if ((rc = sp_elastic_solve(ctx, m, solver->elastic, geom, s.eps, s.u, &er,
-                                release_assembled, &s))) {
+    if (rc) {
         char msg[sizeof ctx->errmsg];
         memcpy(msg, ctx->errmsg, sizeof msg);
         sp_error(ctx, rc, "step %d: %s", step, msg);
