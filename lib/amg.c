@@ -49,10 +49,12 @@ typedef struct amg_level {
     double *dinv;     /* nr * bs * bs inverse diagonal blocks (inert dofs: 0) */
     float *dinvf;     /* the same in single precision (the V-cycle) */
     bsr P;            /* to the next level (empty on the coarsest) */
-    int *rt_rp, *rt_q; /* P^T by rows, as indices: coarse row J's blocks are P's
-                          blocks rt_q[rt_rp[J]..rt_rp[J+1]), fine rows ascending, so
-                          that restriction is a row-parallel product reading P's values
-                          (P^T itself held 4 bytes per value more) */
+    /* restriction P^T x by ranges of coarse rows (RESTRICT_PARTS, in
+     * parallel): range k, coarse rows [rc[k], rc[k+1]), takes its sums from
+     * P's fine rows [ri0[k], ri1[k]) streamed in order, so that no copy of
+     * P^T is held and each coarse sum adds its terms in ascending fine rows
+     * (the same numbers for any number of threads) */
+    int rparts, rc[SP_AMG_PARTS + 1], ri0[SP_AMG_PARTS], ri1[SP_AMG_PARTS];
     int nparts, pstart[SP_AMG_PARTS + 1];
     int *qs;          /* 3 per row: first entry with column >= its part's start,
                          >= the row itself, >= its part's end */
@@ -1327,70 +1329,65 @@ static int smooth_prolongator(const amg_level *L, const bsr *Pt, double omega, b
     return 0;
 }
 
-/* P^T's pattern as indices into P (fine rows ascending in each coarse row),
- * with each block's fine row: rt_q[t] is the block, rt_q[nnzb + t] its row. */
-static int restriction_index(amg_level *L)
+/* The restriction's ranges: coarse rows split evenly, and for each the
+ * fine rows that hold its blocks. */
+static void restriction_ranges(amg_level *L)
 {
     const bsr *P = &L->P;
-    size_t nnzb = (size_t)P->rp[P->nr];
-    int *rp = calloc((size_t)P->nc + 1, sizeof *rp), *q = malloc((2 * nnzb + 1) * sizeof *q);
-    int *cnt = malloc(((size_t)P->nc + 1) * sizeof *cnt);
-    if (!rp || !q || !cnt) {
-        free(rp), free(q), free(cnt);
-        return -1;
-    }
-    for (size_t t = 0; t < nnzb; t++)
-        rp[P->ci[t] + 1]++;
-    for (int J = 0; J < P->nc; J++)
-        rp[J + 1] += rp[J];
-    memcpy(cnt, rp, ((size_t)P->nc + 1) * sizeof *cnt);
+    int nc = P->nc, np = nc / 64;
+    np = np < 1 ? 1 : np > SP_AMG_PARTS ? SP_AMG_PARTS : np;
+    L->rparts = np;
+    for (int k = 0; k <= np; k++)
+        L->rc[k] = (int)((long long)nc * k / np);
+    for (int k = 0; k < np; k++)
+        L->ri0[k] = P->nr, L->ri1[k] = 0;
     for (int i = 0; i < P->nr; i++)
         for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
-            int d = cnt[P->ci[t]]++;
-            q[d] = t;
-            q[nnzb + d] = i;
+            int J = P->ci[t], k = (int)(((long long)J * np + np - 1) / (nc > 0 ? nc : 1));
+            while (k > 0 && J < L->rc[k])
+                k--;
+            while (k + 1 < np && J >= L->rc[k + 1])
+                k++;
+            L->ri0[k] = i < L->ri0[k] ? i : L->ri0[k];
+            L->ri1[k] = i + 1 > L->ri1[k] ? i + 1 : L->ri1[k];
         }
-    free(cnt);
-    L->rt_rp = rp, L->rt_q = q;
-    return 0;
 }
 
-/* y = P^T x, coarse rows in parallel (each row's sum in ascending fine
- * rows, as a stored transpose's product would make it) */
-SP_INLINE void restrict_rows(const amg_level *L, const double *x, double *y, int lo, int hi,
-                             int br, int bc)
+/* y = P^T x for coarse rows [c0, c1) from fine rows [i0, i1) */
+SP_INLINE void restrict_range(const bsr *P, const double *x, double *y, int c0, int c1, int i0,
+                              int i1, int br, int bc)
 {
-    const float *v = L->P.f;
-    size_t nnzb = (size_t)L->P.rp[L->P.nr];
-    for (int J = lo; J < hi; J++) {
-        double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-        for (int t = L->rt_rp[J]; t < L->rt_rp[J + 1]; t++) {
-            const float *blk = v + (size_t)L->rt_q[t] * br * bc;
-            const double *xi = x + (size_t)L->rt_q[nnzb + t] * br;
+    memset(y + (size_t)c0 * bc, 0, (size_t)(c1 - c0) * bc * sizeof *y);
+    for (int i = i0; i < i1; i++) {
+        const double *xi = x + (size_t)i * br;
+        for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
+            int J = P->ci[t];
+            if (J < c0 || J >= c1)
+                continue;
+            const float *blk = P->f + (size_t)t * br * bc;
+            double *yj = y + (size_t)J * bc;
             for (int a = 0; a < bc; a++)
                 for (int k = 0; k < br; k++)
-                    s[a] += (double)blk[k * bc + a] * xi[k];
+                    yj[a] += (double)blk[k * bc + a] * xi[k];
         }
-        for (int a = 0; a < bc; a++)
-            y[(size_t)J * bc + a] = s[a];
     }
 }
 
-#define RESTRICT_ROWS 256
 static void restrict_to(const amg_level *L, const double *x, double *y)
 {
-    int nr = L->P.nc, br = L->P.br, bc = L->P.bc, nchunk = (nr + RESTRICT_ROWS - 1) / RESTRICT_ROWS;
-    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (nr * bc >= SP_PAR_MIN))
-    for (int c = 0; c < nchunk; c++) {
-        int lo = c * RESTRICT_ROWS, hi = lo + RESTRICT_ROWS < nr ? lo + RESTRICT_ROWS : nr;
+    const bsr *P = &L->P;
+    int br = P->br, bc = P->bc;
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (P->nc * bc >= SP_PAR_MIN))
+    for (int k = 0; k < L->rparts; k++) {
+        int c0 = L->rc[k], c1 = L->rc[k + 1], i0 = L->ri0[k], i1 = L->ri1[k];
         if (br == 3 && bc == 6)
-            restrict_rows(L, x, y, lo, hi, 3, 6);
+            restrict_range(P, x, y, c0, c1, i0, i1, 3, 6);
         else if (br == 6 && bc == 6)
-            restrict_rows(L, x, y, lo, hi, 6, 6);
+            restrict_range(P, x, y, c0, c1, i0, i1, 6, 6);
         else if (br == 1 && bc == 1)
-            restrict_rows(L, x, y, lo, hi, 1, 1);
+            restrict_range(P, x, y, c0, c1, i0, i1, 1, 1);
         else
-            restrict_rows(L, x, y, lo, hi, br, bc);
+            restrict_range(P, x, y, c0, c1, i0, i1, br, bc);
     }
 }
 
@@ -1398,8 +1395,7 @@ static void level_free(amg_level *L)
 {
     bsr_free(&L->A);
     bsr_free(&L->P);
-    free(L->rt_rp);
-    free(L->rt_q);
+
     free(L->qs);
     free(L->dpos);
     free(L->dinv);
@@ -1614,8 +1610,9 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
          * no more use for its doubles, so that the level's double copies
          * are not all held at once */
         if (bsr_galerkin_upper(&L->A, &L->P, &Ua) || to_single(&L->A) ||
-            to_single(&L->P) || restriction_index(L))
+            to_single(&L->P))
             goto oom;
+        restriction_ranges(L);
         if (bsr_sym_from_upper(&Ua, &C->A))
             goto oom;
         bsr_free(&Ua);
@@ -1674,10 +1671,8 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
         nnzs += (double)st->nnz[k];
         ns += L->n;
         st->bytes_a[k] = bsr_bytes(&L->A);
-        size_t rt = L->rt_rp ? ((size_t)L->P.nc + 1 + (size_t)L->P.rp[L->P.nr] * 2) * sizeof(int)
-                             : 0;
-        st->bytes_pr[k] = bsr_bytes(&L->P) + rt;
-        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + rt +
+        st->bytes_pr[k] = bsr_bytes(&L->P);
+        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) +
                      (L->qs ? 3 * (size_t)L->A.nr * sizeof(int) : 0) +
                      (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(float)) +
                      3 * (size_t)L->n * sizeof(double);
