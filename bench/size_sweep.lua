@@ -8,6 +8,8 @@
 -- its phases), CG iterations, the solver's memory, the peak resident set
 -- of the process (MiB) after the mesh, after the first step, after the
 -- steps and at the end (after the .vtu).
+-- SWEEP_OUTPUTS=none (the environment) runs with option element_outputs =
+-- none: the steps keep no per-element outputs.
 -- usage: build/sprout script bench/size_sweep.lua RESOLUTION [STEPS [VTU_DIR]]
 local res = tonumber(arg and arg[1]) or 10
 local steps = tonumber(arg and arg[2]) or 4
@@ -32,7 +34,8 @@ local function median(t)
   return n % 2 == 1 and s[(n + 1) / 2] or 0.5 * (s[n / 2] + s[n / 2 + 1])
 end
 
-sprout.options { dt = 0.1, poisson = 0, preconditioner = "amg" }
+local outputs = os.getenv("SWEEP_OUTPUTS") or "all"
+sprout.options { dt = 0.1, poisson = 0, preconditioner = "amg", element_outputs = outputs }
 local t0 = sprout.clock()
 local m = sprout.sphere { radius = 1, resolution = res }
 local t_mesh = sprout.clock() - t0
@@ -60,7 +63,8 @@ if vtudir then
   os.remove(f)
 end
 local out = {
-  string.format("resolution %d", res), string.format("vertices %d", m:nvertices()),
+  string.format("resolution %d", res), string.format("outputs %s", outputs),
+  string.format("vertices %d", m:nvertices()),
   string.format("elements %d", m:nelements()), string.format("steps %d", steps),
   string.format("threads %d", st.threads), string.format("mesh_s %.3f", t_mesh),
   string.format("first_s %.3f", first.t_total), string.format("first_setup_s %.3f", first.t_factor),

@@ -5,7 +5,10 @@
 # (so each peak resident set is that size's own), one size at a time.
 # usage: bench/size_sweep.sh [BUILD [OUTDIR [RESOLUTIONS...]]]
 #   writes OUTDIR/size_sweep.txt (one line per size, bench/size_sweep.lua),
-#   OUTDIR/size_sweep.csv and OUTDIR/size_sweep_time.svg, size_sweep_memory.svg
+#   OUTDIR/size_sweep.csv and OUTDIR/size_sweep_time.svg, size_sweep_memory.svg;
+#   then the same sizes again with option element_outputs = none (the steps
+#   keep no per-element outputs) into OUTDIR/size_sweep_none.txt, whose peak
+#   memory the memory chart shows beside the first (SWEEP_NONE=0: not run)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${1:-build}
@@ -23,4 +26,13 @@ for r in $RES; do
   steps=${SWEEP_STEPS:-4}
   "$B/sprout" script bench/size_sweep.lua "$r" "$steps" "$OUT" | tee -a "$OUT/size_sweep.txt"
 done
-"$B/sprout" script bench/size_sweep_chart.lua "$OUT/size_sweep.txt" "$OUT"
+NONE=
+if [ "${SWEEP_NONE:-1}" != 0 ]; then
+  : > "$OUT/size_sweep_none.txt"
+  for r in $RES; do
+    SWEEP_OUTPUTS=none "$B/sprout" script bench/size_sweep.lua "$r" "${SWEEP_STEPS:-4}" "$OUT" |
+      tee -a "$OUT/size_sweep_none.txt"
+  done
+  NONE="$OUT/size_sweep_none.txt"
+fi
+"$B/sprout" script bench/size_sweep_chart.lua "$OUT/size_sweep.txt" "$OUT" $NONE

@@ -1,19 +1,27 @@
 -- bench/size_sweep_chart.lua: the table and charts of the size sweep from
 -- the lines bench/size_sweep.lua printed (bench/size_sweep.sh runs both).
--- usage: build/sprout script bench/size_sweep_chart.lua SWEEP.txt OUTDIR
+-- A third argument, the same sweep with element_outputs = none, adds its
+-- peak memory to the memory chart and a column to the table.
+-- usage: build/sprout script bench/size_sweep_chart.lua SWEEP.txt OUTDIR [SWEEP_NONE.txt]
 local src = os.getenv("SPROUT_SOURCE_DIR") or "."
 local svg = dofile(src .. "/bench/svg.lua")
-local inp, out = arg[1], arg[2] or (src .. "/bench/results")
-local rows = {}
-for line in io.lines(inp) do
-  local r = {}
-  for k, v in line:gmatch("(%S+) (%S+)") do r[k] = tonumber(v) or v end
-  if r.vertices then rows[#rows + 1] = r end
+local inp, out, inp_none = arg[1], arg[2] or (src .. "/bench/results"), arg[3]
+local function read(path)
+  local rows = {}
+  for line in io.lines(path) do
+    local r = {}
+    for k, v in line:gmatch("(%S+) (%S+)") do r[k] = tonumber(v) or v end
+    if r.vertices then rows[#rows + 1] = r end
+  end
+  table.sort(rows, function(a, b) return a.vertices < b.vertices end)
+  assert(#rows > 0, "no sweep lines in " .. path)
+  return rows
 end
-table.sort(rows, function(a, b) return a.vertices < b.vertices end)
-assert(#rows > 0, "no sweep lines in " .. inp)
+local rows = read(inp)
+local none = {}
+if inp_none then for _, r in ipairs(read(inp_none)) do none[r.vertices] = r end end
 local csv = assert(io.open(out .. "/size_sweep.csv", "w"))
-csv:write("resolution,vertices,elements,threads,first_step_s,first_setup_s,stale_step_s,assembly_s,solve_s,iterations,solver_mib,vtu_s,peak_rss_mib\n")
+csv:write("resolution,vertices,elements,threads,first_step_s,first_setup_s,stale_step_s,assembly_s,solve_s,iterations,solver_mib,vtu_s,peak_rss_mib,peak_rss_none_mib\n")
 -- the median CG iterations of the stale steps (all but the first)
 local function stale_its(r)
   local t = {}
@@ -23,16 +31,20 @@ local function stale_its(r)
   return #t > 0 and t[(#t + 1) // 2] or 0
 end
 for _, r in ipairs(rows) do r.stale_its = stale_its(r); r.per_it = r.stale_its > 0 and r.solve_s / r.stale_its or 0 end
-print(string.format("| vertices | tetrahedra | first step | stale step (median) | assembly | solve | CG its (median) | solve per it | s per 10^6 vertices | peak RSS | bytes per vertex |"))
-print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+print(string.format("| vertices | tetrahedra | first step | stale step (median) | assembly | solve | CG its (median) | solve per it | s per 10^6 vertices | peak RSS | bytes per vertex | peak RSS, element_outputs = none | bytes per vertex |"))
+print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 for _, r in ipairs(rows) do
-  csv:write(string.format("%d,%d,%d,%d,%.3f,%.3f,%.4f,%.4f,%.4f,%s,%.1f,%.3f,%.1f\n", r.resolution, r.vertices,
+  local n = none[r.vertices]
+  csv:write(string.format("%d,%d,%d,%d,%.3f,%.3f,%.4f,%.4f,%.4f,%s,%.1f,%.3f,%.1f,%s\n", r.resolution, r.vertices,
     r.elements, r.threads, r.first_s, r.first_setup_s, r.total_s, r.assembly_s, r.solve_s,
-    '"' .. r.iterations .. '"', r.solver_mib, r.vtu_s, r.rss_steps_mib))
-  print(string.format("| %d | %d | %.2f s | %.3f s | %.3f s | %.3f s | %d | %.4f s | %.2f s | %.0f MiB | %.0f |", r.vertices,
+    '"' .. r.iterations .. '"', r.solver_mib, r.vtu_s, r.rss_steps_mib,
+    n and string.format("%.1f", n.rss_steps_mib) or ""))
+  print(string.format("| %d | %d | %.2f s | %.3f s | %.3f s | %.3f s | %d | %.4f s | %.2f s | %.0f MiB | %.0f | %s | %s |", r.vertices,
     r.elements, r.first_s, r.total_s, r.assembly_s, r.solve_s, r.stale_its, r.per_it,
     r.total_s / r.vertices * 1e6, r.rss_steps_mib,
-    r.rss_steps_mib * 1048576 / r.vertices))
+    r.rss_steps_mib * 1048576 / r.vertices,
+    n and string.format("%.0f MiB", n.rss_steps_mib) or "",
+    n and string.format("%.0f", n.rss_steps_mib * 1048576 / r.vertices) or ""))
 end
 csv:close()
 -- the ideal linear lines through the largest size
@@ -55,8 +67,17 @@ svg.chart { path = out .. "/size_sweep_time.svg", title = "fig06b sphere: second
 local m_ideal = ideal("rss_steps_mib")
 svg.chart { path = out .. "/size_sweep_memory.svg", title = "fig06b sphere: peak resident memory against vertices",
   xlabel = "vertices", ylabel = "MiB",
-  series = { series("rss_steps_mib", "peak RSS"), series("solver_mib", "matrix + AMG hierarchy"),
-    { name = "linear", points = m_ideal, dashed = true } } }
+  series = (function()
+    local t = { series("rss_steps_mib", "peak RSS"), series("solver_mib", "matrix + AMG hierarchy"),
+      { name = "linear", points = m_ideal, dashed = true } }
+    if inp_none then
+      local pts = {}
+      for _, r in ipairs(rows) do if none[r.vertices] then pts[#pts + 1] = { r.vertices, none[r.vertices].rss_steps_mib } end end
+      table.insert(t, 2, { name = "peak RSS, element_outputs = none", points = pts })
+      t[#t + 1] = { name = "4 GiB", points = { { rows[1].vertices, 4096 }, { big.vertices, 4096 } }, dashed = true }
+    end
+    return t
+  end)() }
 -- ratios between the two largest decades
 local function near(n)
   local best
