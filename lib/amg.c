@@ -49,12 +49,14 @@ typedef struct amg_level {
     double *dinv;     /* nr * bs * bs inverse diagonal blocks (inert dofs: 0) */
     float *dinvf;     /* the same in single precision (the V-cycle) */
     bsr P;            /* to the next level (empty on the coarsest) */
-    /* restriction P^T x by ranges of coarse rows (RESTRICT_PARTS, in
-     * parallel): range k, coarse rows [rc[k], rc[k+1]), takes its sums from
-     * P's fine rows [ri0[k], ri1[k]) streamed in order, so that no copy of
-     * P^T is held and each coarse sum adds its terms in ascending fine rows
-     * (the same numbers for any number of threads) */
-    int rparts, rc[SP_AMG_PARTS + 1], ri0[SP_AMG_PARTS], ri1[SP_AMG_PARTS];
+    /* restriction P^T x by ranges of coarse rows (in parallel): range k,
+     * coarse rows [rc[k], rc[k+1]), takes its sums from the fine rows
+     * rrows[rstart[k]..rstart[k+1]) (those with a block in it, ascending),
+     * streaming P's blocks in order, so that no copy of P^T is held and
+     * each coarse sum adds its terms in ascending fine rows (the same
+     * numbers for any number of threads) */
+    int rparts, rc[SP_AMG_PARTS + 1], rstart[SP_AMG_PARTS + 1];
+    int *rrows;
     int nparts, pstart[SP_AMG_PARTS + 1];
     int *qs;          /* 3 per row: first entry with column >= its part's start,
                          >= the row itself, >= its part's end */
@@ -1331,34 +1333,57 @@ static int smooth_prolongator(const amg_level *L, const bsr *Pt, double omega, b
 
 /* The restriction's ranges: coarse rows split evenly, and for each the
  * fine rows that hold its blocks. */
-static void restriction_ranges(amg_level *L)
+static int restriction_ranges(amg_level *L)
 {
     const bsr *P = &L->P;
     int nc = P->nc, np = nc / 64;
     np = np < 1 ? 1 : np > SP_AMG_PARTS ? SP_AMG_PARTS : np;
     L->rparts = np;
     for (int k = 0; k <= np; k++)
-        L->rc[k] = (int)((long long)nc * k / np);
-    for (int k = 0; k < np; k++)
-        L->ri0[k] = P->nr, L->ri1[k] = 0;
-    for (int i = 0; i < P->nr; i++)
-        for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
-            int J = P->ci[t], k = (int)(((long long)J * np + np - 1) / (nc > 0 ? nc : 1));
-            while (k > 0 && J < L->rc[k])
-                k--;
-            while (k + 1 < np && J >= L->rc[k + 1])
-                k++;
-            L->ri0[k] = i < L->ri0[k] ? i : L->ri0[k];
-            L->ri1[k] = i + 1 > L->ri1[k] ? i + 1 : L->ri1[k];
+        L->rc[k] = (int)((long long)nc * k / np), L->rstart[k] = 0;
+    /* pass 0 counts, pass 1 lists */
+    for (int pass = 0; pass < 2; pass++) {
+        int fill[SP_AMG_PARTS];
+        for (int k = 0; k < np; k++)
+            fill[k] = L->rstart[k];
+        for (int i = 0; i < P->nr; i++) {
+            for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
+                int J = P->ci[t], k = (int)((long long)J * np / (nc > 0 ? nc : 1));
+                while (k > 0 && J < L->rc[k])
+                    k--;
+                while (k + 1 < np && J >= L->rc[k + 1])
+                    k++;
+                /* a row's blocks are not sorted: count it once per range */
+                int seen = 0;
+                for (int u = P->rp[i]; u < t && !seen; u++) {
+                    int K = P->ci[u];
+                    seen = K >= L->rc[k] && K < L->rc[k + 1];
+                }
+                if (seen)
+                    continue;
+                if (pass == 0)
+                    L->rstart[k + 1]++;
+                else
+                    L->rrows[fill[k]++] = i;
+            }
         }
+        if (pass == 0) {
+            for (int k = 0; k < np; k++)
+                L->rstart[k + 1] += L->rstart[k];
+            if (!(L->rrows = malloc(((size_t)L->rstart[np] + 1) * sizeof *L->rrows)))
+                return -1;
+        }
+    }
+    return 0;
 }
 
-/* y = P^T x for coarse rows [c0, c1) from fine rows [i0, i1) */
-SP_INLINE void restrict_range(const bsr *P, const double *x, double *y, int c0, int c1, int i0,
-                              int i1, int br, int bc)
+/* y = P^T x for coarse rows [c0, c1) from the fine rows rows[0..nrows) */
+SP_INLINE void restrict_range(const bsr *P, const double *x, double *y, int c0, int c1,
+                              const int *rows, int nrows, int br, int bc)
 {
     memset(y + (size_t)c0 * bc, 0, (size_t)(c1 - c0) * bc * sizeof *y);
-    for (int i = i0; i < i1; i++) {
+    for (int r = 0; r < nrows; r++) {
+        int i = rows[r];
         const double *xi = x + (size_t)i * br;
         for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
             int J = P->ci[t];
@@ -1379,15 +1404,16 @@ static void restrict_to(const amg_level *L, const double *x, double *y)
     int br = P->br, bc = P->bc;
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (P->nc * bc >= SP_PAR_MIN))
     for (int k = 0; k < L->rparts; k++) {
-        int c0 = L->rc[k], c1 = L->rc[k + 1], i0 = L->ri0[k], i1 = L->ri1[k];
+        int c0 = L->rc[k], c1 = L->rc[k + 1], n = L->rstart[k + 1] - L->rstart[k];
+        const int *rows = L->rrows + L->rstart[k];
         if (br == 3 && bc == 6)
-            restrict_range(P, x, y, c0, c1, i0, i1, 3, 6);
+            restrict_range(P, x, y, c0, c1, rows, n, 3, 6);
         else if (br == 6 && bc == 6)
-            restrict_range(P, x, y, c0, c1, i0, i1, 6, 6);
+            restrict_range(P, x, y, c0, c1, rows, n, 6, 6);
         else if (br == 1 && bc == 1)
-            restrict_range(P, x, y, c0, c1, i0, i1, 1, 1);
+            restrict_range(P, x, y, c0, c1, rows, n, 1, 1);
         else
-            restrict_range(P, x, y, c0, c1, i0, i1, br, bc);
+            restrict_range(P, x, y, c0, c1, rows, n, br, bc);
     }
 }
 
@@ -1395,7 +1421,7 @@ static void level_free(amg_level *L)
 {
     bsr_free(&L->A);
     bsr_free(&L->P);
-
+    free(L->rrows);
     free(L->qs);
     free(L->dpos);
     free(L->dinv);
@@ -1610,9 +1636,8 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
          * no more use for its doubles, so that the level's double copies
          * are not all held at once */
         if (bsr_galerkin_upper(&L->A, &L->P, &Ua) || to_single(&L->A) ||
-            to_single(&L->P))
+            to_single(&L->P) || restriction_ranges(L))
             goto oom;
-        restriction_ranges(L);
         if (bsr_sym_from_upper(&Ua, &C->A))
             goto oom;
         bsr_free(&Ua);
@@ -1671,8 +1696,9 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
         nnzs += (double)st->nnz[k];
         ns += L->n;
         st->bytes_a[k] = bsr_bytes(&L->A);
-        st->bytes_pr[k] = bsr_bytes(&L->P);
-        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) +
+        size_t rr = L->rrows ? ((size_t)L->rstart[L->rparts] + 1) * sizeof(int) : 0;
+        st->bytes_pr[k] = bsr_bytes(&L->P) + rr;
+        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + rr +
                      (L->qs ? 3 * (size_t)L->A.nr * sizeof(int) : 0) +
                      (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(float)) +
                      3 * (size_t)L->n * sizeof(double);
