@@ -73,7 +73,7 @@ svg.chart { path = out .. "/size_sweep_memory.svg", title = "fig06b sphere: peak
     if inp_none then
       local pts = {}
       for _, r in ipairs(rows) do if none[r.vertices] then pts[#pts + 1] = { r.vertices, none[r.vertices].rss_steps_mib } end end
-      table.insert(t, 2, { name = "peak RSS, element_outputs = none", points = pts })
+      table.insert(t, 2, { name = "peak RSS, outputs none", points = pts })
       t[#t + 1] = { name = "4 GiB", points = { { rows[1].vertices, 4096 }, { big.vertices, 4096 } }, dashed = true }
     end
     return t
