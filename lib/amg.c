@@ -589,7 +589,8 @@ static void range_free(double *p, size_t n)
 #endif
 }
 
-/* The pattern of C = A B (block patterns; C's rows sorted), ints only. */
+/* The pattern of C = A B (block patterns; C's rows sorted), ints only:
+ * pass 0 counts each row's blocks, pass 1 lists them. */
 static int pattern_product(int nr, const int *arp, const int *aci, const int *brp,
                            const int *bci, int nc, int **crp, int **cci)
 {
@@ -597,54 +598,48 @@ static int pattern_product(int nr, const int *arp, const int *aci, const int *br
     int *rp = malloc(((size_t)nr + 1) * sizeof *rp), *ci = NULL;
     if (!rp)
         return -1;
-    SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr >= SP_PAR_MIN) reduction(| : fail))
-    {
-        int *mark = new_marks(nc);
-        if (!mark)
-            fail = 1;
-        SP_PRAGMA(omp for schedule(static))
-        for (int I = 0; I < nr; I++) {
-            int cnt = 0;
-            for (int q = arp[I]; mark && q < arp[I + 1]; q++)
-                for (int t = brp[aci[q]]; t < brp[aci[q] + 1]; t++)
-                    if (mark[bci[t]] != I)
-                        mark[bci[t]] = I, cnt++;
-            rp[I + 1] = cnt;
-        }
-        free(mark);
-    }
-    size_t cnt = 0;
-    rp[0] = 0;
-    for (int I = 0; I < nr && !fail; I++) {
-        cnt += (size_t)rp[I + 1];
-        fail |= cnt > INT32_MAX;
-        rp[I + 1] = (int)cnt;
-    }
-    if (fail || !(ci = malloc((cnt ? cnt : 1) * sizeof *ci))) {
-        free(rp);
-        return -1;
-    }
-    SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr >= SP_PAR_MIN) reduction(| : fail))
-    {
-        int *mark = new_marks(nc);
-        if (!mark)
-            fail = 1;
-        SP_PRAGMA(omp for schedule(static))
-        for (int I = 0; I < nr; I++) {
-            int pos = rp[I];
-            for (int q = arp[I]; mark && q < arp[I + 1]; q++)
-                for (int t = brp[aci[q]]; t < brp[aci[q] + 1]; t++)
-                    if (mark[bci[t]] != I)
-                        mark[bci[t]] = I, ci[pos++] = bci[t];
-            /* insertion sort (short rows) */
-            for (int a = rp[I] + 1; a < pos; a++) {
-                int c = ci[a], b = a - 1;
-                while (b >= rp[I] && ci[b] > c)
-                    ci[b + 1] = ci[b], b--;
-                ci[b + 1] = c;
+    for (int pass = 0; pass < 2 && !fail; pass++) {
+        SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr >= SP_PAR_MIN) reduction(| : fail))
+        {
+            int *mark = new_marks(nc);
+            if (!mark)
+                fail = 1;
+            SP_PRAGMA(omp for schedule(static))
+            for (int I = 0; I < nr; I++) {
+                int pos = pass ? rp[I] : 0;
+                for (int q = arp[I]; mark && q < arp[I + 1]; q++)
+                    for (int t = brp[aci[q]]; t < brp[aci[q] + 1]; t++)
+                        if (mark[bci[t]] != I) {
+                            mark[bci[t]] = I;
+                            if (pass)
+                                ci[pos] = bci[t];
+                            pos++;
+                        }
+                if (!pass) {
+                    rp[I + 1] = pos;
+                    continue;
+                }
+                /* insertion sort (short rows) */
+                for (int a = rp[I] + 1; a < pos; a++) {
+                    int c = ci[a], b = a - 1;
+                    while (b >= rp[I] && ci[b] > c)
+                        ci[b + 1] = ci[b], b--;
+                    ci[b + 1] = c;
+                }
             }
+            free(mark);
         }
-        free(mark);
+        if (pass == 0 && !fail) {
+            size_t cnt = 0;
+            rp[0] = 0;
+            for (int I = 0; I < nr && !fail; I++) {
+                cnt += (size_t)rp[I + 1];
+                fail |= cnt > INT32_MAX;
+                rp[I + 1] = (int)cnt;
+            }
+            if (!fail && !(ci = malloc((cnt ? cnt : 1) * sizeof *ci)))
+                fail = 1;
+        }
     }
     if (fail) {
         free(rp), free(ci);
