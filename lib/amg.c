@@ -40,6 +40,9 @@ typedef struct bsr {
  * (hybrid Gauss-Seidel). The partition depends on the matrix only, so the
  * V-cycle is the same operator for any number of threads. */
 #define SP_AMG_PARTS 8
+/* level 0 of a block system with more block rows than this restricts by
+ * ranges of P's rows instead of a stored P^T (slower, ~40 MiB less here) */
+#define SP_AMG_RANGES_ROWS (1 << 17)
 #define SP_AMG_PART_ROWS 512
 
 typedef struct amg_level {
@@ -49,7 +52,10 @@ typedef struct amg_level {
     double *dinv;     /* nr * bs * bs inverse diagonal blocks (inert dofs: 0) */
     float *dinvf;     /* the same in single precision (the V-cycle) */
     bsr P;            /* to the next level (empty on the coarsest) */
-    /* restriction P^T x by ranges of coarse rows (in parallel): range k,
+    /* restriction P^T x on level 0 of a large block system (the
+     * elasticity's of more than SP_AMG_RANGES_ROWS vertices, where P^T
+     * would hold 322 bytes per vertex) by ranges of coarse rows
+     * (in parallel): range k,
      * coarse rows [rc[k], rc[k+1]), takes its sums from the fine rows
      * rrows[rstart[k]..rstart[k+1]) (those with a block in it, ascending),
      * streaming P's blocks in order, so that no copy of P^T is held and
@@ -57,6 +63,9 @@ typedef struct amg_level {
      * numbers for any number of threads) */
     int rparts, rc[SP_AMG_PARTS + 1], rstart[SP_AMG_PARTS + 1];
     int *rrows;
+    bsr R;            /* or, on the coarser levels and for scalar problems, where
+                         it is small, P^T stored (single precision): a row-parallel
+                         product, faster than the ranges' scattered sums */
     int nparts, pstart[SP_AMG_PARTS + 1];
     int *qs;          /* 3 per row: first entry with column >= its part's start,
                          >= the row itself, >= its part's end */
@@ -1372,6 +1381,40 @@ static int restriction_ranges(amg_level *L)
     return 0;
 }
 
+/* R = P^T from P's single-precision values (P->f) */
+static int transpose_single(const bsr *P, bsr *R)
+{
+    int nnzb = P->rp[P->nr], br = P->br, bc = P->bc;
+    memset(R, 0, sizeof *R);
+    R->nr = P->nc, R->nc = P->nr, R->br = bc, R->bc = br;
+    R->rp = calloc((size_t)P->nc + 1, sizeof *R->rp);
+    R->ci = malloc(((size_t)nnzb + 1) * sizeof *R->ci);
+    R->f = malloc(((size_t)nnzb * br * bc + 1) * sizeof *R->f);
+    int *cnt = malloc(((size_t)P->nc + 1) * sizeof *cnt);
+    if (!R->rp || !R->ci || !R->f || !cnt) {
+        free(cnt);
+        bsr_free(R);
+        return -1;
+    }
+    for (int q = 0; q < nnzb; q++)
+        R->rp[P->ci[q] + 1]++;
+    for (int j = 0; j < P->nc; j++)
+        R->rp[j + 1] += R->rp[j];
+    memcpy(cnt, R->rp, ((size_t)P->nc + 1) * sizeof *cnt);
+    for (int I = 0; I < P->nr; I++)
+        for (int q = P->rp[I]; q < P->rp[I + 1]; q++) {
+            int d = cnt[P->ci[q]]++;
+            R->ci[d] = I;
+            const float *s = P->f + (size_t)q * br * bc;
+            float *t = R->f + (size_t)d * br * bc;
+            for (int i = 0; i < br; i++)
+                for (int k = 0; k < bc; k++)
+                    t[k * br + i] = s[i * bc + k];
+        }
+    free(cnt);
+    return 0;
+}
+
 /* y = P^T x for coarse rows [c0, c1) from the fine rows rows[0..nrows) */
 SP_INLINE void restrict_range(const bsr *P, const double *x, double *y, int c0, int c1,
                               const int *rows, int nrows, int br, int bc)
@@ -1395,6 +1438,10 @@ SP_INLINE void restrict_range(const bsr *P, const double *x, double *y, int c0, 
 
 static void restrict_to(const amg_level *L, const double *x, double *y)
 {
+    if (L->R.rp) {
+        bsr_apply(&L->R, x, y, 0);
+        return;
+    }
     const bsr *P = &L->P;
     int br = P->br, bc = P->bc;
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (P->nc * bc >= SP_PAR_MIN))
@@ -1417,6 +1464,7 @@ static void level_free(amg_level *L)
     bsr_free(&L->A);
     bsr_free(&L->P);
     free(L->rrows);
+    bsr_free(&L->R);
     free(L->qs);
     free(L->dpos);
     free(L->dinv);
@@ -1631,7 +1679,9 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
          * no more use for its doubles, so that the level's double copies
          * are not all held at once */
         if (bsr_galerkin_upper(&L->A, &L->P, &Ua) || to_single(&L->A) ||
-            to_single(&L->P) || restriction_ranges(L))
+            to_single(&L->P) ||
+            (l == 0 && L->bs > 1 && L->A.nr > SP_AMG_RANGES_ROWS ? restriction_ranges(L)
+                                                                 : transpose_single(&L->P, &L->R)))
             goto oom;
         if (bsr_sym_from_upper(&Ua, &C->A))
             goto oom;
@@ -1691,7 +1741,8 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
         nnzs += (double)st->nnz[k];
         ns += L->n;
         st->bytes_a[k] = bsr_bytes(&L->A);
-        size_t rr = L->rrows ? ((size_t)L->rstart[L->rparts] + 1) * sizeof(int) : 0;
+        size_t rr = (L->rrows ? ((size_t)L->rstart[L->rparts] + 1) * sizeof(int) : 0) +
+                    bsr_bytes(&L->R);
         st->bytes_pr[k] = bsr_bytes(&L->P) + rr;
         st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + rr +
                      (L->qs ? 3 * (size_t)L->A.nr * sizeof(int) : 0) +

@@ -328,9 +328,9 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
         return;
     /* the k products in one pass over the matrix, then every inner
      * product in one pass over the vectors */
-    /* the products only while the guess is made: not held beside the
-     * assembly that comes before it */
-    if (!(sv->aw = malloc((size_t)SP_NHIST * n * sizeof *sv->aw)))
+    /* a large system's products only while the guess is made: not held
+     * beside the assembly that comes before it */
+    if (!sv->aw && !(sv->aw = malloc((size_t)SP_NHIST * n * sizeof *sv->aw)))
         return;
     double *wk[SP_NHIST];
     for (int i = 0; i < k; i++)
@@ -347,8 +347,10 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
     /* the combination's coefficients (solver.c) */
     int keep = sp_guess_coefficients(G, r, k, a);
     sp_guess_combine(a, keep, (const double *const *)sv->hist, 0, (size_t)n, u);
-    free(sv->aw);
-    sv->aw = NULL;
+    if (n > SP_KEEP_VECTORS_ROWS) {
+        free(sv->aw);
+        sv->aw = NULL;
+    }
 }
 
 static void remember(sp_solver *sv, const double *u, int n)
@@ -467,6 +469,10 @@ static int assemble_element(void *ud, int e)
 
 /* The matrix again, for an AMG setup that freed it (sp_solve_opts.remake):
  * the same elements, moduli and pins, so the same numbers */
+/* meshes up to this many elements have their target strains made whole
+ * before the assembly (48 MiB of tetrahedra) */
+#define SP_EPS_ARRAY_ELEMENTS (1 << 20)
+
 static int remake_values(void *ud, double *vals)
 {
     assembly as = *(const assembly *)ud;
@@ -544,25 +550,31 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
             rc = SPROUT_ESOLVE;
             goto done;
         }
-        if (nranks > 1) {
-            split = 1;
-            /* the target strains made whole, for the check */
-            if (!(eps = malloc(((size_t)SP_EPS_N * nq * m->ne + 1) * sizeof *eps))) {
-                rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
-                goto done;
-            }
-            int big = sp_growth_step(gs, eps);
-            if (big < m->ne) {
-                res->too_large = big;
-                rc = SPROUT_ESTEP;
-                goto done;
-            }
-            const double *arr[3] = {m->x, eps, m->young};
-            size_t len[3] = {(size_t)3 * m->nv, (size_t)SP_EPS_N * nq * m->ne, (size_t)m->ne};
-            if ((rc = sp_petsc_check_replicas(ctx, "elastic", n, 3, arr, len)))
-                goto done;
-            res->assembled = e1 - e0;
+        split = nranks > 1;
+    }
+    /* the target strains: a small mesh's made whole first, in a parallel
+     * pass (cheaper than in the assembly's coloured sweep), as are they
+     * when the MPI ranks are to compare them; a large one's made element
+     * by element as it is assembled, so that their array (48 bytes per
+     * tetrahedron) is not held beside the elastic system */
+    if (split || m->ne <= SP_EPS_ARRAY_ELEMENTS) {
+        if (!(eps = malloc(((size_t)SP_EPS_N * nq * m->ne + 1) * sizeof *eps))) {
+            rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
+            goto done;
         }
+        int big = sp_growth_step(gs, eps);
+        if (big < m->ne) {
+            res->too_large = big;
+            rc = SPROUT_ESTEP;
+            goto done;
+        }
+    }
+    if (split) {
+        const double *arr[3] = {m->x, eps, m->young};
+        size_t len[3] = {(size_t)3 * m->nv, (size_t)SP_EPS_N * nq * m->ne, (size_t)m->ne};
+        if ((rc = sp_petsc_check_replicas(ctx, "elastic", n, 3, arr, len)))
+            goto done;
+        res->assembled = e1 - e0;
     }
     if ((rc = sp_linsys_setup(ctx, ls, m, 3, &res->symbolic)))
         goto done;
@@ -570,10 +582,10 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
     const sp_pattern *pat = sp_linsys_pattern(ls);
     assembly as = {m, pat, geom, vals, f, pin, eps, gs, SP_OPT(ctx, SP_OPT_YOUNG),
                    SP_OPT(ctx, SP_OPT_POISSON), nq, split, e0, e1, 0};
-    int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    int fused = !eps, bad = sp_pattern_foreach(pat, assemble_element, &as);
     free(eps);
     eps = NULL;
-    if (!split) /* the lowest element whose growth is too large, if any */
+    if (fused) /* the lowest element whose growth is too large, if any */
         for (int e = 0; e < m->ne && res->too_large < 0; e++)
             if (gs->flags[e] & SP_GROWTH_TOO_LARGE)
                 res->too_large = e;

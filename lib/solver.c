@@ -335,9 +335,10 @@ static int pcg_loop(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, 
 static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, double tol, int maxit,
                double bn, int *its, double *relres, int *rc)
 {
-    /* the iteration's vectors only while it runs (not held beside the
-     * next step's assembly) */
-    if (!(ls->work = malloc(5 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work))) {
+    /* the iteration's vectors: a large system's only while it runs (not
+     * held beside the next step's assembly), a small one's kept */
+    if (!ls->work &&
+        !(ls->work = malloc(5 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work))) {
         *rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the solve (%d unknowns)", ls->pat.n);
         return 1;
     }
@@ -347,8 +348,10 @@ static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, doubl
     int failed = pcg_loop(ctx, ls, b, x, tol, maxit, bn, its, relres, rc);
     if (!ls->use_amg)
         sp_blas_serial_end();
-    free(ls->work);
-    ls->work = NULL;
+    if (ls->pat.n > SP_KEEP_VECTORS_ROWS) {
+        free(ls->work);
+        ls->work = NULL;
+    }
     return failed;
 }
 

@@ -34,6 +34,10 @@ typedef struct sp_solve_info {
     double t_factor;   /* building the preconditioner (factor or AMG setup) */
 } sp_solve_info;
 
+/* systems of more unknowns than this hold their solve's work vectors only
+ * while they are used (24 MiB of CG vectors here) */
+#define SP_KEEP_VECTORS_ROWS (3 << 17)
+
 typedef struct sp_solve_opts {
     double tol;           /* relative residual to reach */
     int stale_ok;         /* reuse the preconditioner built for earlier values */

@@ -27,6 +27,9 @@
  * (commit_outputs), the polarity, growth tensors and target strains
  * recomputed there element by element from the same inputs. */
 #define S_NARR 2
+/* meshes up to this many elements keep the geometry cache through the
+ * step (80 MiB of tetrahedra) */
+#define SP_GEOM_KEEP_ELEMENTS (1 << 20)
 #define S_NOUT 6 /* the mesh's output arrays a step writes (out_array) */
 typedef struct step_scratch {
     double *saved;          /* nfields * nv: morphogens before the step */
@@ -337,15 +340,19 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         goto fail;
     st.t_interaction = sp_now() - t1;
 
-    /* the element geometry of this step's configuration, cached for the
-     * diffusion solves (each visits every element several times), if any;
-     * the elastic assembly and the outputs evaluate it element by element,
-     * so that the cache (80 bytes per tetrahedron) is not held beside the
-     * elastic system */
-    int oom = 0;
+    /* the element geometry of this step's configuration, cached: a mesh
+     * of up to SP_GEOM_KEEP_ELEMENTS elements keeps the cache for the
+     * whole step (and its memory from step to step), where evaluating each
+     * element again in the assembly, the inversion check and the outputs
+     * costs more than the cache's memory matters; a larger one builds it
+     * only for the diffusion solves (each visits every element several
+     * times) and frees it before the elastic assembly, so that 80 bytes per
+     * tetrahedron are not held beside the elastic system. Cached or
+     * evaluated, the numbers are the same. */
+    int oom = 0, keep_geom = ne <= SP_GEOM_KEEP_ELEMENTS;
     sp_geom *geom = &solver->geom;
     geom->ne = 0;
-    if (sp_diffusion_solves(m))
+    if (keep_geom || sp_diffusion_solves(m))
         sp_geom_update(m, geom, &oom);
     if (oom) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in step %d", step);
@@ -362,7 +369,8 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         goto fail;
     }
     st.t_diffusion = sp_now() - t2;
-    sp_geom_free(geom);
+    if (!keep_geom)
+        sp_geom_free(geom);
 
     /* 3-6. polarity, specified growth and target strain of each element
      * as the elastic system is assembled, then the elastic solve */
