@@ -15,9 +15,10 @@ typedef struct sp_elastic_result {
 
 /* Solve for the displacement increment u (3*nv) minimising
  * W(u) = 1/2 sum_e int (eps(u) - eps*_e) : C : (eps(u) - eps*_e) dV on the
- * current geometry, each element's target strains eps*_e made from gs as
- * the element is assembled (and its polarity flags recorded in
- * gs->flags): no per-element array is made. An element whose growth is
+ * current geometry, the target strains eps*_e made from gs (and the
+ * polarity flags recorded in gs->flags): a small mesh's whole in one
+ * parallel pass, a large one's element by element as it is assembled, so
+ * that no per-element array is held beside the system. An element whose growth is
  * too large (max_step_growth) stops the solve with SPROUT_ESTEP and the
  * lowest such element in res->too_large (the caller says so). Rigid
  * motions are removed as formulation step 6 says (or the mesh's fixed

@@ -35,9 +35,9 @@ typedef struct sp_growth_opts {
     double min_gradient, dt, retention, max_step;
     int mode; /* SP_GROWTH_EXPONENTIAL or SP_GROWTH_LINEAR */
 } sp_growth_opts;
-/* Steps 3-5 element by element (the elastic assembly asks for each
- * element's target strains as it goes, so that no per-element array is
- * made): the mesh, the options, what they need from the whole mesh (the
+/* Steps 3-5 element by element (the elastic assembly of a large mesh asks
+ * for each element's target strains as it goes, so that no per-element
+ * array is made): the mesh, the options, what they need from the whole mesh (the
  * polariser ranges, the retained fraction s), and where the elements'
  * polarity flags go (ne). */
 typedef struct sp_growth_src {

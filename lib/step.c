@@ -19,10 +19,11 @@
 
 /* The step's work arrays. The large ones that every step needs (the saved
  * morphogens, the displacement) come from the context's pool (solver.h),
- * slot k for array k of scratch_slot, and go back to it; before the solve
- * the step makes no per-element array but the polarity flags (one byte):
- * each element's target strains are made as the elastic system is
- * assembled. Nothing per element is held twice: the step's outputs are
+ * slot k for array k of scratch_slot, and go back to it; the step itself
+ * makes no per-element array but the polarity flags (one byte): the
+ * elastic solve makes the target strains (sp_elastic_solve: a large
+ * mesh's element by element as it is assembled). Nothing per element is
+ * held twice: the step's outputs are
  * written straight into the mesh once the step cannot fail any more
  * (commit_outputs), the polarity, growth tensors and target strains
  * recomputed there element by element from the same inputs. */
