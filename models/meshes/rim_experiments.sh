@@ -22,16 +22,26 @@ msh() { # NAME GEO ARGS...: WORK/NAME.msh, made once
   [ -s "$WORK/$name.msh" ] || gmsh -3 "$MESHES/$geo" "$@" -o "$WORK/$name.msh" > "$WORK/$name.gmsh.log" 2>&1
 }
 
+wanted() { # NAME: 0 if ONLY is empty or names NAME
+  [ "$ONLY" = "  " ] || [[ "$ONLY" == *" $1 "* ]]
+}
+
+launch() { # NAME PARAMS...: rim_experiment.lua into $WORK/NAME, its .state files removed
+  local name=$1 p args=()
+  shift
+  for p in "$@"; do args+=(--param "$p"); done
+  rm -rf "$WORK/$name"
+  "$SPROUT" run "$ROOT/models/meshes/rim_experiment.lua" "${args[@]}" -o "$WORK/$name" > "$WORK/$name.log" 2>&1
+  find "$WORK/$name" -name '*.state' -delete
+}
+
 run() { # NAME PARAMS...: one run of rim_experiment.lua
   local name=$1
+  wanted "$name" || return 0
+  launch "$@"
   shift
-  [ "$ONLY" = "  " ] || [[ "$ONLY" == *" $name "* ]] || return 0
-  local out=$WORK/$name args=()
-  for p in "$@"; do args+=(--param "$p"); done
-  rm -rf "$out"
-  "$SPROUT" run "$ROOT/models/meshes/rim_experiment.lua" "${args[@]}" -o "$out" > "$WORK/$name.log" 2>&1
+  local out=$WORK/$name
   # keep the last stage only (the pvd still lists them all; the measures read the last)
-  find "$out" -name '*.state' -delete
   ls "$out"/*.vtu | sort | head -n -1 | xargs -r rm -f
   local start qmin
   start=$(grep -m1 '^start:' "$WORK/$name.log" | awk '{print $2}')
@@ -42,15 +52,10 @@ run() { # NAME PARAMS...: one run of rim_experiment.lua
 
 series() { # NAME PARAMS...: a run keeping every stage, the rim's waves at each from t = 3
   local name=$1
-  shift
-  [ "$ONLY" = "  " ] || [[ "$ONLY" == *" $name "* ]] || return 0
-  local out=$WORK/$name args=()
-  for p in "$@"; do args+=(--param "$p"); done
-  rm -rf "$out"
-  "$SPROUT" run "$ROOT/models/meshes/rim_experiment.lua" "${args[@]}" -o "$out" > "$WORK/$name.log" 2>&1
-  find "$out" -name '*.state' -delete
+  wanted "$name" || return 0
+  launch "$@"
   echo "$name: rim radius waves / mean radius against t"
-  python3 "$MESHES/rim_harmonics.py" "$out" rim_experiment --series --from 3
+  python3 "$MESHES/rim_harmonics.py" "$WORK/$name" rim_experiment --series --from 3
 }
 
 msh u0.25 ball_unstructured.geo -setnumber lc 0.25
