@@ -443,15 +443,15 @@ static int assemble_element(void *ud, int e)
         pinned |= as->pin[3 * c[a]] | as->pin[3 * c[a] + 1] | as->pin[3 * c[a] + 2];
     static const double zero[SP_EPS_N * SP_MAXQ];
     double own[SP_EPS_N * SP_MAXQ];
-    const double *eps = zero;
-    if (as->values_only)
-        ;
-    else if (as->eps)
-        eps = &as->eps[SP_EPS_N * (size_t)as->nq * e];
-    else if (!sp_growth_element(as->gs, e, own))
-        eps = own;
-    else
-        return 0; /* growth too large: the solve reports it (its flag) */
+    const double *eps = zero; /* values only: the matrix does not depend on it */
+    if (!as->values_only) {
+        if (as->eps)
+            eps = &as->eps[SP_EPS_N * (size_t)as->nq * e];
+        else if (sp_growth_element(as->gs, e, own))
+            return 0; /* growth too large: the solve reports it (its flag) */
+        else
+            eps = own;
+    }
     if (m->type == SPROUT_T4 && as->nq == 1 && !pinned) {
         add_free_tet(as, e, &ev, E, eps, fe);
     } else {
@@ -467,27 +467,38 @@ static int assemble_element(void *ud, int e)
     return 0;
 }
 
-/* The matrix again, for an AMG setup that freed it (sp_solve_opts.remake):
- * the same elements, moduli and pins, so the same numbers */
 /* meshes up to this many elements have their target strains made whole
  * before the assembly (48 MiB of tetrahedra) */
 #define SP_EPS_ARRAY_ELEMENTS (1 << 20)
 
-static int remake_values(void *ud, double *vals)
+/* The matrix alone into vals, from zero (the target strains and the load
+ * play no part in it): the elements, moduli and pins of as, and identity
+ * rows for the pinned dofs. Returns the lowest degenerate element, or -1. */
+static int assemble_values(const assembly *proto, double *vals)
 {
-    assembly as = *(const assembly *)ud;
+    assembly as = *proto;
     const sp_pattern *pat = as.pat;
     size_t nval = sp_pattern_nvalues(pat);
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (nval >= SP_PAR_MIN))
     for (size_t i = 0; i < nval; i++)
         vals[i] = 0;
-    as.vals = vals, as.f = NULL, as.eps = NULL, as.gs = NULL, as.geom = NULL, as.values_only = 1;
-    if (sp_pattern_foreach(pat, assemble_element, &as) >= 0)
-        return -1;
+    as.vals = vals, as.f = NULL, as.eps = NULL, as.gs = NULL, as.values_only = 1;
+    int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    if (bad >= 0)
+        return bad;
     for (int d = 0; d < pat->n; d++)
         if (as.pin[d])
             *sp_pattern_diag(pat, vals, d) = 1.0;
-    return 0;
+    return -1;
+}
+
+/* The matrix again, for an AMG setup that freed it (sp_solve_opts.remake):
+ * the same elements, moduli and pins, so the same numbers */
+static int remake_values(void *ud, double *vals)
+{
+    assembly as = *(const assembly *)ud;
+    as.geom = NULL; /* the step's cache may be gone: evaluated */
+    return assemble_values(&as, vals) >= 0 ? -1 : 0;
 }
 
 int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_geom *geom,
@@ -677,32 +688,20 @@ int sp_elastic_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls,
     view.x = in->coords;
     view.young = in->extra;
     sp_geom geom = {0};
-    double *f = calloc((size_t)n, sizeof *f);
-    double *eps = calloc((size_t)SP_EPS_N * nq * m->ne, sizeof *eps);
-    if (!f || !eps) {
-        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory rebuilding the elastic preconditioner");
-        goto done;
-    }
     sp_geom_update(&view, &geom, &oom);
     if ((rc = sp_linsys_setup(ctx, ls, m, 3, &rebuilt)))
         goto done;
-    double *vals = sp_linsys_values(ls);
     const sp_pattern *pat = sp_linsys_pattern(ls);
-    assembly as = {&view, pat,          &geom,        vals, f, in->pinned,
-                   eps,   NULL, in->param[0], in->param[1], nq, 0, 0,    0, 0};
-    int bad = sp_pattern_foreach(pat, assemble_element, &as);
+    assembly as = {&view, pat,  &geom, NULL, NULL, in->pinned, NULL, NULL,
+                   in->param[0], in->param[1], nq, 0, 0, 0, 1};
+    int bad = assemble_values(&as, sp_linsys_values(ls));
     if (bad >= 0) {
         rc = sp_error(ctx, SPROUT_EINVAL, "the saved elastic preconditioner: element %d is "
                                           "degenerate in its positions", bad);
         goto done;
     }
-    for (int d = 0; d < n; d++)
-        if (in->pinned[d])
-            *sp_pattern_diag(pat, vals, d) = 1.0;
     rc = sp_linsys_pc_restore(ctx, ls, in, use_amg, refactor_next);
 done:
     sp_geom_free(&geom);
-    free(f);
-    free(eps);
     return rc;
 }
