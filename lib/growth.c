@@ -166,16 +166,23 @@ void sp_growth_prepare(const sprout_mesh *m, const sp_growth_opts *o, sp_growth_
     src->flags = flags;
 }
 
-int sp_growth_element(const sp_growth_src *src, int e, double *eps)
+unsigned char sp_growth_of(const sp_growth_src *src, int e, double pe[3], double qe[3],
+                           double G[9], double *t)
 {
     const sprout_mesh *m = src->m;
-    int nq = sp_element_nqp(m->type);
-    double pe[3], qe[3], G[9], t[9 * SP_MAXQ];
     unsigned char fl = sp_polarity_frame(m, src->o.min_gradient, src->r, e, pe, qe);
     sp_growth_tensor(m, e, fl, pe, qe, G);
+    sp_growth_target(m, e, G, src->o.dt, src->o.mode, src->s, t);
+    return fl;
+}
+
+int sp_growth_element(const sp_growth_src *src, int e, double *eps)
+{
+    int nq = sp_element_nqp(src->m->type);
+    double pe[3], qe[3], G[9], t[9 * SP_MAXQ];
+    unsigned char fl = sp_growth_of(src, e, pe, qe, G, t);
     int big = too_large(G, src->o.dt, src->o.max_step) != 0;
     src->flags[e] = fl | (big ? SP_GROWTH_TOO_LARGE : 0);
-    sp_growth_target(m, e, G, src->o.dt, src->o.mode, src->s, t);
     for (int q = 0; q < nq; q++)
         sp_eps_pack(&t[9 * q], &eps[SP_EPS_N * q]);
     return big;
@@ -183,9 +190,8 @@ int sp_growth_element(const sp_growth_src *src, int e, double *eps)
 
 double sp_growth_excess(const sp_growth_src *src, int e)
 {
-    double pe[3], qe[3], G[9];
-    unsigned char fl = sp_polarity_frame(src->m, src->o.min_gradient, src->r, e, pe, qe);
-    sp_growth_tensor(src->m, e, fl, pe, qe, G);
+    double pe[3], qe[3], G[9], t[9 * SP_MAXQ];
+    sp_growth_of(src, e, pe, qe, G, t);
     return too_large(G, src->o.dt, src->o.max_step);
 }
 

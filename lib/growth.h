@@ -49,6 +49,10 @@ typedef struct sp_growth_src {
 #define SP_GROWTH_TOO_LARGE 0x80 /* a flag: G dt has an eigenvalue beyond max_step */
 void sp_growth_prepare(const sprout_mesh *m, const sp_growth_opts *o, sp_growth_src *src,
                        unsigned char *flags);
+/* Element e's polarity frame (pe, qe), growth tensor G and target strains
+ * t (9 per quadrature point, not packed); returns its polarity flags. */
+unsigned char sp_growth_of(const sp_growth_src *src, int e, double pe[3], double qe[3],
+                           double G[9], double *t);
 /* Element e: its flags (with SP_GROWTH_TOO_LARGE if so, and then returns
  * 1) and packed target strains (eps: SP_EPS_N per quadrature point). */
 int sp_growth_element(const sp_growth_src *src, int e, double *eps);

@@ -188,14 +188,10 @@ static int moved_flat(const sprout_mesh *m, const double *u)
  * element_outputs = none, only what the next step needs: the residual
  * strain), and the residual strain carried to the next step. Returns the
  * largest |R_e|/dt (Frobenius). */
-static double commit_outputs(sprout_ctx *ctx, sprout_mesh *m, const sp_geom *geom,
+static double commit_outputs(const sp_growth_src *gs, sprout_mesh *m, const sp_geom *geom,
                              step_scratch *s, double dt, int retain)
 {
     int ne = m->ne, nq = sp_element_nqp(m->type), keep = s->keep;
-    int mode = (int)SP_OPT(ctx, SP_OPT_GROWTH_MODE);
-    double ming = SP_OPT(ctx, SP_OPT_MIN_GRADIENT), ranges[2];
-    double sret = sp_growth_retained(SP_OPT(ctx, SP_OPT_RETENTION), dt);
-    sp_polarity_ranges(m, ranges);
     double maxr = 0;
     const double *u = s->u;
     double *growth = m->out_growth, *rrate = m->out_resid_rate, *vort = m->out_vort,
@@ -203,9 +199,7 @@ static double commit_outputs(sprout_ctx *ctx, sprout_mesh *m, const sp_geom *geo
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(max : maxr) if (ne >= SP_PAR_MIN))
     for (int e = 0; e < ne; e++) {
         double H[9], F[9], Q[9], R[9], pe[3], qe[3], Ge[9], eps_e[9 * SP_MAXQ];
-        unsigned char fl = sp_polarity_frame(m, ming, ranges, e, pe, qe);
-        sp_growth_tensor(m, e, fl, pe, qe, Ge);
-        sp_growth_target(m, e, Ge, dt, mode, sret, eps_e);
+        sp_growth_of(gs, e, pe, qe, Ge, eps_e);
         if (keep) {
             memcpy(&pol[3 * (size_t)e], pe, sizeof pe);
             memcpy(&pol2[3 * (size_t)e], qe, sizeof qe);
@@ -472,7 +466,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     /* 8. the step succeeds: its outputs into the mesh (on the geometry the
      * solve used), then the move */
     attach_fresh(m, &s);
-    double maxr = commit_outputs(ctx, m, geom, &s, dt, retain);
+    double maxr = commit_outputs(&gs, m, geom, &s, dt, retain);
     if (!s.keep)
         drop_outputs(m);
     else
