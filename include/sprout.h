@@ -367,9 +367,27 @@ enum sprout_output {
  * the residual strain, the retained state, which is there (zero) from the
  * start; NULL for NULL m or a `which` not in the enum. With option
  * element_outputs = none a step keeps none of the per-element outputs
- * (specified growth to polarity2: NULL after such a step; 288 bytes per
- * tetrahedron saved); the residual strain and displacement rate stay. */
+ * (specified growth to polarity2: NULL after such a step; 108 bytes per
+ * element saved); the residual strain and displacement rate stay.
+ *
+ * Precision: the mesh keeps the per-element outputs from specified growth
+ * to polarity2 in single precision (float's 24 bits, a relative 6e-8:
+ * finer than the solve's tolerance), the three tensors, which are
+ * symmetric, by their 6 distinct numbers (108 bytes per element in all).
+ * For these the array returned is a copy in double, 9 or 3 numbers per
+ * element, that the first call after a step makes (72 or 24 bytes per
+ * element, on top; NULL also when out of memory) and the mesh keeps until
+ * the outputs change (the next step, refinement, elision); the residual
+ * strain and displacement rate are the mesh's own doubles.
+ * sprout_mesh_output_element reads one element without the copy. */
 const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which);
+/* The numbers of output `which` for element e into out (9 or 3 as above;
+ * the residual strain: 9 per quadrature point). SPROUT_EINVAL if the output
+ * is not there (before any step, or element_outputs = none), SPROUT_EMISUSE
+ * for NULL m or out, e outside [0, ne) or the per-vertex displacement
+ * rate. Sets no context error: it has no context. */
+int sprout_mesh_output_element(const sprout_mesh *m, enum sprout_output which, int e,
+                               double *out);
 
 /* ------------------------------------------------------------------ step */
 

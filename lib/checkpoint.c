@@ -30,7 +30,7 @@
 #include "solver.h"
 
 static const char MAGIC[8] = {'S', 'P', 'R', 'S', 'T', 'A', 'T', 'E'};
-enum { T_F64 = 1, T_I32 = 2, T_U8 = 3, T_U64 = 4 };
+enum { T_F64 = 1, T_I32 = 2, T_U8 = 3, T_U64 = 4, T_F32 = 5 };
 #define NAME_LEN 32
 #define HEAD_LEN 16
 #define SECT_LEN (NAME_LEN + 16)
@@ -38,7 +38,7 @@ enum { T_F64 = 1, T_I32 = 2, T_U8 = 3, T_U64 = 4 };
 
 static size_t type_size(uint32_t t)
 {
-    return t == T_F64 || t == T_U64 ? 8 : t == T_I32 ? 4 : t == T_U8 ? 1 : 0;
+    return t == T_F64 || t == T_U64 ? 8 : t == T_I32 || t == T_F32 ? 4 : t == T_U8 ? 1 : 0;
 }
 
 static int host_le(void)
@@ -199,6 +199,10 @@ static void text(writer *w, const char *name, const char *s)
     section(w, name, T_U8, strlen(s), s);
 }
 
+/* the sections of the element outputs, by enum sprout_output */
+static const char *const OUT_SECTIONS[SP_NOUT_EL] = {"out.G",    "out.growth", "out.resid_rate",
+                                                     "out.vort", "out.pol",    "out.pol2"};
+
 static void write_mesh(writer *w, const sprout_mesh *m)
 {
     size_t nv = (size_t)m->nv, ne = (size_t)m->ne, nq = (size_t)sp_element_nqp(m->type);
@@ -215,17 +219,12 @@ static void write_mesh(writer *w, const sprout_mesh *m)
         section(w, "mesh.fixed", T_U8, nv, m->fixed);
     if (m->young)
         section(w, "mesh.young", T_F64, ne, m->young);
-    const struct {
-        const char *name;
-        const double *v;
-        size_t n;
-    } out[] = {{"out.G", m->out_G, 9 * ne},          {"out.growth", m->out_growth, 9 * ne},
-               {"out.resid_rate", m->out_resid_rate, 9 * ne}, {"out.vort", m->out_vort, 3 * ne},
-               {"out.pol", m->out_pol, 3 * ne},      {"out.pol2", m->out_pol2, 3 * ne},
-               {"out.u", m->out_u, 3 * nv}};
-    for (size_t k = 0; k < sizeof out / sizeof out[0]; k++)
-        if (out[k].v)
-            section(w, out[k].name, T_F64, out[k].n, out[k].v);
+    /* the element outputs as the mesh keeps them (floats, sp_out_width each) */
+    for (int k = 0; k < SP_NOUT_EL; k++)
+        if (m->out[k])
+            section(w, OUT_SECTIONS[k], T_F32, (size_t)sp_out_width(k) * ne, m->out[k]);
+    if (m->out_u)
+        section(w, "out.u", T_F64, 3 * nv, m->out_u);
     for (int i = 0; i < m->nfields; i++) {
         const sp_field *f = &m->fields[i];
         double par[3] = {f->was_set, f->D, f->decay};
@@ -761,22 +760,18 @@ static int read_mesh(sprout_ctx *ctx, const sp_state *st, sprout_mesh **out)
     if ((rc = get_new(ctx, st, "mesh.young", T_F64, sne, &p, 0)) < 0)
         goto fail;
     m->young = p;
-    struct {
-        const char *name;
-        double **v;
-        size_t n;
-    } outs[] = {{"out.G", &m->out_G, 9 * sne},          {"out.growth", &m->out_growth, 9 * sne},
-                {"out.resid_rate", &m->out_resid_rate, 9 * sne}, {"out.vort", &m->out_vort, 3 * sne},
-                {"out.pol", &m->out_pol, 3 * sne},      {"out.pol2", &m->out_pol2, 3 * sne},
-                {"out.u", &m->out_u, 3 * snv}};
-    for (size_t k = 0; k < sizeof outs / sizeof outs[0]; k++) {
-        if ((rc = get_new(ctx, st, outs[k].name, T_F64, outs[k].n, &p, 0)) < 0)
+    for (int k = 0; k < SP_NOUT_EL; k++) {
+        if ((rc = get_new(ctx, st, OUT_SECTIONS[k], T_F32, (size_t)sp_out_width(k) * sne, &p,
+                          0)) < 0)
             goto fail;
-        *outs[k].v = p;
+        m->out[k] = p;
     }
+    if ((rc = get_new(ctx, st, "out.u", T_F64, 3 * snv, &p, 0)) < 0)
+        goto fail;
+    m->out_u = p;
     /* outputs absent but the velocity there: the run kept none
      * (element_outputs = none) */
-    m->outputs_dropped = !m->out_G && m->out_u;
+    m->outputs_dropped = !m->out[0] && m->out_u;
     for (int i = 0; i < nf; i++) {
         char *name;
         double par[3];

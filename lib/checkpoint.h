@@ -9,7 +9,8 @@
 
 #include "internal.h"
 
-#define SP_STATE_VERSION 1
+/* 2: the element outputs in single precision, tensors by 6 numbers */
+#define SP_STATE_VERSION 2
 
 /* What sprout_run needs to continue a run (lib/run.c). */
 typedef struct sp_run_record {

@@ -46,6 +46,10 @@ typedef struct sp_set {
     int *verts;       /* n indices: vertices, or sorted elements for an element set */
 } sp_set;
 
+/* The per-element outputs a step keeps (enum sprout_output up to
+ * SPROUT_OUT_POLARITY2) */
+#define SP_NOUT_EL 6
+
 struct sprout_mesh {
     unsigned long serial;     /* unique per mesh object, for solver caches */
     int type;                 /* SPROUT_T4 or SPROUT_P6 */
@@ -81,8 +85,15 @@ struct sprout_mesh {
     double *young;            /* ne, NULL = option value everywhere */
     double *resid;            /* 9*ne residual strain R_e (rotated to current) */
 
-    /* per-element outputs of the last step; NULL before any step */
-    double *out_G, *out_growth, *out_resid_rate, *out_vort, *out_pol, *out_pol2;
+    /* per-element outputs of the last step, indexed by enum sprout_output
+     * (specified growth to polarity2), as kept: single precision, the
+     * three tensors (symmetric) by 6 numbers each (sp_out_width); NULL
+     * before any step */
+    float *out[SP_NOUT_EL];
+    /* sprout_mesh_output's double copies of out[k], 9 or 3 numbers per
+     * element, made when asked for and dropped (sp_out_forget) whenever
+     * out[] changes */
+    double *out_full[SP_NOUT_EL];
     double *out_u;            /* 3*nv displacement rate */
 
     double initial_max_edge;  /* longest edge when created (refinement default) */
@@ -196,6 +207,18 @@ void sp_options_defaults(sp_options *o);
 /* Take ownership of x (3*nv) and conn (type*ne); validates them
  * (sp_mesh_validate), builds topology and the role fields. On failure
  * frees them. */
+/* Per-element output k (< SP_NOUT_EL) as kept and as read: numbers per
+ * element stored (6 for a tensor: xx yy zz xy yz xz; 3 for a vector) and
+ * given out (9, row-major, or 3) */
+int sp_out_width(int k);
+const char *sp_out_name(int k); /* its name in files and scripts */
+int sp_out_nc(int k);
+/* element values v (sp_out_nc(k) doubles) into the kept form (a tensor's
+ * off-diagonal pairs averaged), and back */
+void sp_out_pack(int k, const double *v, float *dst);
+void sp_out_unpack(int k, const float *src, double *v);
+/* drop sprout_mesh_output's copies: out[] changed */
+void sp_out_forget(sprout_mesh *m);
 int sp_mesh_create(sprout_ctx *ctx, int type, int nv, double *x, int ne, int *conn,
                    sprout_mesh **out);
 int sp_mesh_build_topology(sprout_ctx *ctx, sprout_mesh *m);

@@ -12,6 +12,7 @@
 
 #include "internal.h"
 #include "element.h"
+#include "parallel.h"
 
 static const char *ROLE_NAMES[SP_F_NROLES] = {"KPAR", "KPAR2", "KPER", "POL", "POL2"};
 
@@ -492,17 +493,60 @@ int sp_mesh_validate(sprout_ctx *ctx, int type, int nv, const double *x, int ne,
     return validate_faces(ctx, nv, ne, conn, fault);
 }
 
+const char *sp_out_name(int k)
+{
+    static const char *const NAMES[SP_NOUT_EL] = {"specified_growth", "resultant_growth",
+                                                  "residual_strain_rate", "vorticity",
+                                                  "polarity", "polarity2"};
+    return NAMES[k];
+}
+
+int sp_out_width(int k) { return k <= SPROUT_OUT_RESIDUAL_RATE ? 6 : 3; }
+
+int sp_out_nc(int k) { return k <= SPROUT_OUT_RESIDUAL_RATE ? 9 : 3; }
+
+/* a symmetric tensor's 6 kept numbers: the diagonal, then xy yz xz */
+static const int SYM_I[6] = {0, 4, 8, 1, 5, 2}, SYM_J[6] = {0, 4, 8, 3, 7, 6};
+
+void sp_out_pack(int k, const double *v, float *dst)
+{
+    if (sp_out_width(k) == 3) {
+        for (int c = 0; c < 3; c++)
+            dst[c] = (float)v[c];
+        return;
+    }
+    for (int c = 0; c < 6; c++)
+        dst[c] = (float)(c < 3 ? v[SYM_I[c]] : 0.5 * (v[SYM_I[c]] + v[SYM_J[c]]));
+}
+
+void sp_out_unpack(int k, const float *src, double *v)
+{
+    if (sp_out_width(k) == 3) {
+        for (int c = 0; c < 3; c++)
+            v[c] = src[c];
+        return;
+    }
+    for (int c = 0; c < 6; c++)
+        v[SYM_I[c]] = v[SYM_J[c]] = src[c];
+}
+
+void sp_out_forget(sprout_mesh *m)
+{
+    for (int k = 0; k < SP_NOUT_EL; k++) {
+        free(m->out_full[k]);
+        m->out_full[k] = NULL;
+    }
+}
+
 static void free_outputs(sprout_mesh *m)
 {
-    free(m->out_G);
-    free(m->out_growth);
-    free(m->out_resid_rate);
-    free(m->out_vort);
-    free(m->out_pol);
-    free(m->out_pol2);
+    sp_out_forget(m);
+    for (int k = 0; k < SP_NOUT_EL; k++) {
+        free(m->out[k]);
+        m->out[k] = NULL;
+    }
     free(m->out_u);
-    m->out_G = m->out_growth = m->out_resid_rate = m->out_vort = m->out_pol = m->out_pol2 =
-        m->out_u = NULL;
+    m->out_u = NULL;
 }
 
 void sprout_mesh_destroy(sprout_mesh **pm)
@@ -873,14 +917,55 @@ const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which)
     if (!m)
         return NULL;
     switch (which) {
-    case SPROUT_OUT_SPECIFIED_GROWTH: return m->out_G;
-    case SPROUT_OUT_RESULTANT_GROWTH: return m->out_growth;
-    case SPROUT_OUT_RESIDUAL_RATE: return m->out_resid_rate;
-    case SPROUT_OUT_VORTICITY: return m->out_vort;
-    case SPROUT_OUT_POLARITY: return m->out_pol;
-    case SPROUT_OUT_POLARITY2: return m->out_pol2;
+    case SPROUT_OUT_SPECIFIED_GROWTH:
+    case SPROUT_OUT_RESULTANT_GROWTH:
+    case SPROUT_OUT_RESIDUAL_RATE:
+    case SPROUT_OUT_VORTICITY:
+    case SPROUT_OUT_POLARITY:
+    case SPROUT_OUT_POLARITY2: break;
     case SPROUT_OUT_RESIDUAL_STRAIN: return m->resid;
     case SPROUT_OUT_DISPLACEMENT_RATE: return m->out_u;
+    default: return NULL;
     }
-    return NULL;
+    int k = (int)which, nc = sp_out_nc(k), w = sp_out_width(k);
+    const float *src = m->out[k];
+    if (!src || m->out_full[k])
+        return src ? m->out_full[k] : NULL;
+    /* the double copy the contract promises, made once per step; the mesh
+     * belongs to one thread at a time, so filling its cache here is safe */
+    size_t ne = (size_t)m->ne;
+    double *v = malloc((size_t)nc * ne * sizeof *v + 1);
+    if (!v)
+        return NULL;
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (ne >= SP_PAR_MIN))
+    for (size_t e = 0; e < ne; e++)
+        sp_out_unpack(k, &src[(size_t)w * e], &v[(size_t)nc * e]);
+    ((sprout_mesh *)m)->out_full[k] = v;
+    return v;
+}
+
+int sprout_mesh_output_element(const sprout_mesh *m, enum sprout_output which, int e,
+                               double *out)
+{
+    if (!m || !out || e < 0 || e >= m->ne)
+        return SPROUT_EMISUSE;
+    int nq = sp_element_nqp(m->type);
+    switch (which) {
+    case SPROUT_OUT_RESIDUAL_STRAIN:
+        memcpy(out, &m->resid[(size_t)9 * nq * (size_t)e], (size_t)9 * nq * sizeof *out);
+        return SPROUT_OK;
+    case SPROUT_OUT_DISPLACEMENT_RATE: return SPROUT_EMISUSE; /* per vertex */
+    case SPROUT_OUT_SPECIFIED_GROWTH:
+    case SPROUT_OUT_RESULTANT_GROWTH:
+    case SPROUT_OUT_RESIDUAL_RATE:
+    case SPROUT_OUT_VORTICITY:
+    case SPROUT_OUT_POLARITY:
+    case SPROUT_OUT_POLARITY2: break;
+    default: return SPROUT_EMISUSE;
+    }
+    const float *src = m->out[which];
+    if (!src)
+        return SPROUT_EINVAL;
+    sp_out_unpack((int)which, &src[(size_t)sp_out_width((int)which) * (size_t)e], out);
+    return SPROUT_OK;
 }

@@ -9,39 +9,41 @@
 #include "element.h"
 #include "rebuild.h"
 
-/* The per-element arrays: young, resid and the element outputs. */
-#define SP_NEXT_NELEM 8
+/* The per-element arrays: young, resid and the element outputs (as
+ * kept: floats, sp_out_width per element). */
+#define SP_NEXT_NELEM (2 + SP_NOUT_EL)
 typedef struct elem_arr {
     size_t moff;  /* offset of the pointer in struct sprout_mesh */
     size_t noff;  /* and in sp_mesh_next */
-    int stride;   /* doubles per element; 0 = 9 per quadrature point */
+    size_t size;  /* bytes per element; 0 = 9 doubles per quadrature point */
 } elem_arr;
 
 #define EA(f, s) {offsetof(sprout_mesh, f), offsetof(sp_mesh_next, f), s}
+#define EO(k) EA(out[k], 6 * sizeof(float) / (k < SPROUT_OUT_VORTICITY ? 1 : 2))
 static const elem_arr ELEM[SP_NEXT_NELEM] = {
-    EA(young, 1),          EA(resid, 0),    EA(out_G, 9),   EA(out_growth, 9),
-    EA(out_resid_rate, 9), EA(out_vort, 3), EA(out_pol, 3), EA(out_pol2, 3),
+    EA(young, sizeof(double)), EA(resid, 0), EO(0), EO(1), EO(2), EO(3), EO(4), EO(5),
 };
+#undef EO
 #undef EA
 
-static const double *mesh_src(const sprout_mesh *m, int k)
+static const char *mesh_src(const sprout_mesh *m, int k)
 {
-    return *(double *const *)((const char *)m + ELEM[k].moff);
+    return *(char *const *)((const char *)m + ELEM[k].moff);
 }
 
-static double **mesh_slot(sprout_mesh *m, int k)
+static void **mesh_slot(sprout_mesh *m, int k)
 {
-    return (double **)((char *)m + ELEM[k].moff);
+    return (void **)((char *)m + ELEM[k].moff);
 }
 
-static double **next_slot(sp_mesh_next *n, int k)
+static void **next_slot(sp_mesh_next *n, int k)
 {
-    return (double **)((char *)n + ELEM[k].noff);
+    return (void **)((char *)n + ELEM[k].noff);
 }
 
-static int elem_stride(int k)
+static size_t elem_size(int k)
 {
-    return ELEM[k].stride ? ELEM[k].stride : 9 * sp_element_nqp(SPROUT_T4);
+    return ELEM[k].size ? ELEM[k].size : 9 * sizeof(double) * (size_t)sp_element_nqp(SPROUT_T4);
 }
 
 int sp_mesh_next_init(sp_mesh_next *n, const sprout_mesh *m, int nv2, int ne2)
@@ -83,7 +85,7 @@ int sp_mesh_next_init(sp_mesh_next *n, const sprout_mesh *m, int nv2, int ne2)
         return -1;
     for (int k = 0; k < SP_NEXT_NELEM; k++)
         if (mesh_src(m, k) &&
-            !(*next_slot(n, k) = malloc((size_t)elem_stride(k) * ne2 * sizeof(double) + 1)))
+            !(*next_slot(n, k) = malloc(elem_size(k) * (size_t)ne2 + 1)))
             return -1;
     if (m->out_u && !(n->out_u = malloc((size_t)3 * nv2 * sizeof *n->out_u + 1)))
         return -1;
@@ -146,13 +148,13 @@ void sp_mesh_next_vertex(sp_mesh_next *n, const sprout_mesh *m, int i, int a, in
 void sp_mesh_next_copy_elements(sp_mesh_next *n, const sprout_mesh *m, const int *from)
 {
     for (int k = 0; k < SP_NEXT_NELEM; k++) {
-        const double *src = mesh_src(m, k);
-        double *dst = *next_slot(n, k);
+        const char *src = mesh_src(m, k);
+        char *dst = *next_slot(n, k);
         if (!src)
             continue;
-        size_t s = (size_t)elem_stride(k);
+        size_t s = elem_size(k);
         for (int i = 0; i < n->ne; i++)
-            memcpy(&dst[s * i], &src[s * from[i]], s * sizeof *dst);
+            memcpy(&dst[s * (size_t)i], &src[s * (size_t)from[i]], s);
     }
     /* element sets: new element i is in set s iff from[i] is; i increases,
      * so the new sets come out sorted */
@@ -259,8 +261,9 @@ int sp_mesh_next_commit(sprout_ctx *ctx, sprout_mesh *m, sp_mesh_next *n)
             for (int k = 0; k < 3; k++)
                 m->nfixed += (m->fixed[i] >> k) & 1;
     }
+    sp_out_forget(m);
     for (int k = 0; k < SP_NEXT_NELEM; k++) {
-        double **dst = mesh_slot(m, k), **src = next_slot(n, k);
+        void **dst = mesh_slot(m, k), **src = next_slot(n, k);
         if (*dst) {
             free(*dst);
             *dst = *src;

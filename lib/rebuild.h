@@ -38,8 +38,8 @@ typedef struct sp_mesh_next {
     unsigned char *emark;    /* scratch: old ne flags, if the mesh has element sets */
     unsigned char *fixed;    /* nv, if the mesh has fixed masks */
     /* as in struct sprout_mesh, each only if the mesh has it */
-    double *young, *resid, *out_G, *out_growth, *out_resid_rate, *out_vort, *out_pol,
-        *out_pol2, *out_u;
+    double *young, *resid, *out_u;
+    float *out[SP_NOUT_EL];
 } sp_mesh_next;
 
 /* Allocate n for nv2 vertices and ne2 elements of mesh m. Returns 0, or -1

@@ -201,6 +201,8 @@ typedef struct field_src {
     const char *name;
     int on_cells, nc;
     const double *v; /* n * nc values; NULL: zeros (an output before any step) */
+    const float *kept; /* or an element output as kept (sp_out index `out`) */
+    int out;
     int index;       /* morphogen index, or -1 */
 } field_src;
 
@@ -225,18 +227,24 @@ static int find_field(sprout_ctx *ctx, const sprout_mesh *m, const char *name, f
         fs->v = m->out_u;
         return SPROUT_OK;
     }
-    const double *cell[] = {m->out_G,   m->out_growth, m->out_resid_rate, m->resid, m->out_vort,
-                            m->out_pol, m->out_pol2,   NULL,              NULL};
+    /* CELL_NAMES[k]: element output OUT[k] (as kept), or resid, volume, quality */
+    const int OUT[] = {SPROUT_OUT_SPECIFIED_GROWTH, SPROUT_OUT_RESULTANT_GROWTH,
+                       SPROUT_OUT_RESIDUAL_RATE,    -1,
+                       SPROUT_OUT_VORTICITY,        SPROUT_OUT_POLARITY,
+                       SPROUT_OUT_POLARITY2,        -1,
+                       -1};
     const int nc[] = {9, 9, 9, 9, 3, 3, 3, 1, 1};
     for (int k = 0; k < (int)(sizeof CELL_NAMES / sizeof *CELL_NAMES); k++)
         if (!strcmp(name, CELL_NAMES[k])) {
-            if (!cell[k] && k < 7 && m->outputs_dropped)
+            if (OUT[k] >= 0 && !m->out[OUT[k]] && m->outputs_dropped)
                 return sp_error(ctx, SPROUT_EINVAL,
                                 "render: field '%s' was not kept: the last step ran with option "
                                 "element_outputs = none", name);
             fs->on_cells = 1;
             fs->nc = nc[k];
-            fs->v = cell[k];
+            fs->v = k == 3 ? m->resid : NULL;
+            fs->kept = OUT[k] >= 0 ? m->out[OUT[k]] : NULL;
+            fs->out = OUT[k];
             fs->index = k >= 7 ? -2 - (k - 7) : -1; /* -2 volume, -3 quality */
             return SPROUT_OK;
         }
@@ -294,8 +302,11 @@ static int reduce_field(sprout_ctx *ctx, const sprout_mesh *m, const field_src *
             v = sprout_mesh_element_volume(m, i);
         else if (fs->index == -3)
             v = sprout_mesh_element_quality(m, i);
-        else if (fs->v) {
-            const double *p = fs->v + (size_t)i * nc;
+        else if (fs->v || fs->kept) {
+            double d[9];
+            const double *p = fs->kept ? d : fs->v + (size_t)i * nc;
+            if (fs->kept)
+                sp_out_unpack(fs->out, fs->kept + (size_t)sp_out_width(fs->out) * i, d);
             if (red == SPROUT_REDUCE_COMPONENT)
                 v = p[comp];
             else if (red == SPROUT_REDUCE_TRACE)

@@ -31,7 +31,7 @@
 /* meshes up to this many elements keep the geometry cache through the
  * step (80 MiB of tetrahedra) */
 #define SP_GEOM_KEEP_ELEMENTS (1 << 20)
-#define S_NOUT 6 /* the mesh's output arrays a step writes (out_array) */
+#define S_NOUT SP_NOUT_EL /* the mesh's output arrays a step writes (m->out) */
 typedef struct step_scratch {
     double *saved;          /* nfields * nv: morphogens before the step */
     int *saved_set;
@@ -39,7 +39,7 @@ typedef struct step_scratch {
     double *u;              /* 3 nv */
     size_t len[S_NARR];     /* doubles in array k (the step's mesh sizes) */
     int fresh;              /* mesh output arrays this step allocated (mask of out_arrays) */
-    double *newout[S_NOUT]; /* those arrays, held here until the step commits (the
+    float *newout[S_NOUT];  /* those arrays, held here until the step commits (the
                              * interaction must not see them: they are not written yet) */
     int keep;               /* option element_outputs = all: the step keeps them */
 } step_scratch;
@@ -49,18 +49,6 @@ static double **scratch_slot(step_scratch *s, int k)
 {
     double **slot[S_NARR] = {&s->saved, &s->u};
     return slot[k];
-}
-
-/* The mesh's output arrays that a step writes, with their doubles per
- * element (the residual strain, m->resid, is always there; out_u, per
- * vertex, is handed over by pointer) */
-static double **out_array(sprout_mesh *m, int k, size_t *per)
-{
-    double **a[S_NOUT] = {&m->out_G,    &m->out_growth, &m->out_resid_rate,
-                          &m->out_vort, &m->out_pol,    &m->out_pol2};
-    size_t n[S_NOUT] = {9, 9, 9, 3, 3, 3};
-    *per = n[k];
-    return a[k];
 }
 
 static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
@@ -77,10 +65,9 @@ static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
     ok &= s->saved_set && s->flags;
     /* the mesh's output arrays, before anything can fail */
     for (int k = 0; ok && s->keep && k < S_NOUT; k++) {
-        size_t per;
-        double **a = out_array(m, k, &per);
-        if (!*a) {
-            ok &= (s->newout[k] = malloc((per * ne + 1) * sizeof **a)) != NULL;
+        if (!m->out[k]) {
+            size_t per = (size_t)sp_out_width(k);
+            ok &= (s->newout[k] = malloc((per * ne + 1) * sizeof *s->newout[k])) != NULL;
             s->fresh |= 1 << k;
         }
     }
@@ -116,8 +103,7 @@ static void attach_fresh(sprout_mesh *m, step_scratch *s)
 {
     for (int k = 0; k < S_NOUT; k++)
         if (s->fresh & (1 << k)) {
-            size_t per;
-            *out_array(m, k, &per) = s->newout[k];
+            m->out[k] = s->newout[k];
             s->newout[k] = NULL;
         }
     s->fresh = 0;
@@ -194,17 +180,13 @@ static double commit_outputs(const sp_growth_src *gs, sprout_mesh *m, const sp_g
     int ne = m->ne, nq = sp_element_nqp(m->type), keep = s->keep;
     double maxr = 0;
     const double *u = s->u;
-    double *growth = m->out_growth, *rrate = m->out_resid_rate, *vort = m->out_vort,
-           *resid = m->resid, *pol = m->out_pol, *pol2 = m->out_pol2, *outG = m->out_G;
+    double *resid = m->resid;
+    float *const *out = m->out;
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(max : maxr) if (ne >= SP_PAR_MIN))
     for (int e = 0; e < ne; e++) {
         double H[9], F[9], Q[9], R[9], pe[3], qe[3], Ge[9], eps_e[9 * SP_MAXQ];
+        double growth[9], rrate[9], vort[3];
         sp_growth_of(gs, e, pe, qe, Ge, eps_e);
-        if (keep) {
-            memcpy(&pol[3 * (size_t)e], pe, sizeof pe);
-            memcpy(&pol2[3 * (size_t)e], qe, sizeof qe);
-            memcpy(&outG[9 * (size_t)e], Ge, sizeof Ge);
-        }
         sp_elastic_gradient(m, geom, e, u, H);
         for (int k = 0; k < 9; k++)
             F[k] = H[k] + (k % 4 == 0);
@@ -233,18 +215,19 @@ static double commit_outputs(const sp_growth_src *gs, sprout_mesh *m, const sp_g
             for (int j = 0; j < 3; j++) {
                 double sym = 0.5 * (H[3 * i + j] + H[3 * j + i]);
                 R[3 * i + j] = em[3 * i + j] - sym;
-                if (keep) {
-                    growth[9 * (size_t)e + 3 * i + j] = sym / dt;
-                    rrate[9 * (size_t)e + 3 * i + j] = R[3 * i + j] / dt;
-                }
+                growth[3 * i + j] = sym / dt;
+                rrate[3 * i + j] = R[3 * i + j] / dt;
                 r2 += R[3 * i + j] * R[3 * i + j];
             }
         r2 = sqrt(r2) / dt;
         maxr = r2 > maxr ? r2 : maxr;
         if (keep) {
-            vort[3 * (size_t)e + 0] = 0.5 * (H[7] - H[5]) / dt;
-            vort[3 * (size_t)e + 1] = 0.5 * (H[2] - H[6]) / dt;
-            vort[3 * (size_t)e + 2] = 0.5 * (H[3] - H[1]) / dt;
+            vort[0] = 0.5 * (H[7] - H[5]) / dt;
+            vort[1] = 0.5 * (H[2] - H[6]) / dt;
+            vort[2] = 0.5 * (H[3] - H[1]) / dt;
+            const double *v[S_NOUT] = {Ge, growth, rrate, vort, pe, qe};
+            for (int k = 0; k < S_NOUT; k++)
+                sp_out_pack(k, v[k], &out[k][(size_t)sp_out_width(k) * (size_t)e]);
         }
         /* the residual strain carried to the next step turns with the tissue */
         double Rq[9];
@@ -273,10 +256,8 @@ static double commit_outputs(const sp_growth_src *gs, sprout_mesh *m, const sp_g
 static void drop_outputs(sprout_mesh *m)
 {
     for (int k = 0; k < S_NOUT; k++) {
-        size_t per;
-        double **a = out_array(m, k, &per);
-        free(*a);
-        *a = NULL;
+        free(m->out[k]);
+        m->out[k] = NULL;
     }
     m->outputs_dropped = 1;
 }
@@ -466,6 +447,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     /* 8. the step succeeds: its outputs into the mesh (on the geometry the
      * solve used), then the move */
     attach_fresh(m, &s);
+    sp_out_forget(m);
     double maxr = commit_outputs(&gs, m, geom, &s, dt, retain);
     if (!s.keep)
         drop_outputs(m);

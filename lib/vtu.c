@@ -168,7 +168,42 @@ static size_t b64_all(const unsigned char *in, size_t n, char *out)
     return 4 * ng;
 }
 
-static void put_binary(FILE *f, const void *data, size_t nbytes, int zeros)
+/* Where a binary array's bytes come from: bytes [off, off + len) of the
+ * data into dst. A plain array (copy), zeros (v NULL), or an element
+ * output kept as floats, given out as 9 or 3 floats per element. */
+typedef struct byte_src {
+    const void *v;
+    int out;          /* -1: copy v's bytes; else the sp_out index of the floats in v */
+} byte_src;
+
+static void src_bytes(const byte_src *s, size_t off, size_t len, unsigned char *dst)
+{
+    if (!s->v) {
+        memset(dst, 0, len);
+        return;
+    }
+    if (s->out < 0) {
+        memcpy(dst, (const unsigned char *)s->v + off, len);
+        return;
+    }
+    const float *v = s->v;
+    size_t w = (size_t)sp_out_width(s->out), nc = (size_t)sp_out_nc(s->out);
+    size_t per = nc * sizeof(float);
+    while (len > 0) {
+        size_t e = off / per, in = off % per, n = per - in < len ? per - in : len;
+        double d[9];
+        float x[9];
+        sp_out_unpack(s->out, &v[w * e], d);
+        for (size_t c = 0; c < nc; c++)
+            x[c] = (float)d[c];
+        memcpy(dst, (const unsigned char *)x + in, n);
+        dst += n;
+        off += n;
+        len -= n;
+    }
+}
+
+static void put_binary_src(FILE *f, const byte_src *src, size_t nbytes)
 {
     /* the byte count followed by the data, in pieces of B64_PIECE bytes (a
      * multiple of 3, so the pieces' encodings join up), each gathered into
@@ -181,17 +216,12 @@ static void put_binary(FILE *f, const void *data, size_t nbytes, int zeros)
     unsigned char *in = malloc(cap);
     char *out = in ? malloc(4 * ((cap + 2) / 3)) : NULL;
     if (in && out) {
-        const unsigned char *src = data;
         fputs("          ", f);
         for (size_t pos = 0; pos < total; pos += cap) {
             size_t len = total - pos < cap ? total - pos : cap, k = 0;
             for (; pos + k < sizeof hdr && k < len; k++) /* the byte count */
                 in[k] = ((const unsigned char *)&hdr)[pos + k];
-            size_t d = pos + k - sizeof hdr; /* offset into the data */
-            if (zeros)
-                memset(in + k, 0, len - k);
-            else
-                memcpy(in + k, src + d, len - k);
+            src_bytes(src, pos + k - sizeof hdr, len - k, in + k);
             fwrite(out, 1, b64_all(in, len, out), f);
         }
         fputc('\n', f);
@@ -207,15 +237,20 @@ static void put_binary(FILE *f, const void *data, size_t nbytes, int zeros)
     b.nout = 0;
     fputs("          ", f);
     b64_put(&b, &hdr, sizeof hdr);
-    if (zeros) {
-        static const unsigned char z[64];
-        for (size_t k = 0; k < nbytes; k += sizeof z)
-            b64_put(&b, z, nbytes - k < sizeof z ? nbytes - k : sizeof z);
-    } else {
-        b64_put(&b, data, nbytes);
+    unsigned char piece[72];
+    for (size_t k = 0; k < nbytes; k += sizeof piece) {
+        size_t n = nbytes - k < sizeof piece ? nbytes - k : sizeof piece;
+        src_bytes(src, k, n, piece);
+        b64_put(&b, piece, n);
     }
     b64_end(&b);
     fputc('\n', f);
+}
+
+static void put_binary(FILE *f, const void *data, size_t nbytes)
+{
+    byte_src s = {data, -1};
+    put_binary_src(f, &s, nbytes);
 }
 
 /* A Float64 DataArray of n tuples of nc components; v NULL writes zeros. */
@@ -225,7 +260,7 @@ static void put_doubles(FILE *f, int binary, const char *name, int nc, size_t n,
     put_escaped(f, name);
     fprintf(f, "\" NumberOfComponents=\"%d\" format=\"%s\">\n", nc, binary ? "binary" : "ascii");
     if (binary) {
-        put_binary(f, v, n * (size_t)nc * sizeof(double), v == NULL);
+        put_binary(f, v, n * (size_t)nc * sizeof(double));
         fputs("        </DataArray>\n", f);
         return;
     }
@@ -237,6 +272,31 @@ static void put_doubles(FILE *f, int binary, const char *name, int nc, size_t n,
             else
                 fputs(" 0", f);
         }
+        fputc('\n', f);
+    }
+    fputs("        </DataArray>\n", f);
+}
+
+/* A Float32 DataArray of element output k (sp_out: kept as floats) for n
+ * elements, 9 or 3 components each; v NULL writes zeros. */
+static void put_output(FILE *f, int binary, const char *name, int k, size_t n, const float *v)
+{
+    int nc = sp_out_nc(k), w = sp_out_width(k);
+    fprintf(f, "        <DataArray type=\"Float32\" Name=\"%s\" NumberOfComponents=\"%d\" "
+               "format=\"%s\">\n", name, nc, binary ? "binary" : "ascii");
+    if (binary) {
+        byte_src src = {v, k};
+        put_binary_src(f, &src, n * (size_t)nc * sizeof(float));
+        fputs("        </DataArray>\n", f);
+        return;
+    }
+    for (size_t i = 0; i < n; i++) {
+        double d[9] = {0};
+        if (v)
+            sp_out_unpack(k, &v[(size_t)w * i], d);
+        fputs("         ", f);
+        for (int c = 0; c < nc; c++)
+            fprintf(f, " %.9g", d[c]); /* a float's 24 bits round-trip in 9 digits */
         fputc('\n', f);
     }
     fputs("        </DataArray>\n", f);
@@ -268,11 +328,11 @@ static int write_cells_binary(FILE *f, const sprout_mesh *m)
         types[e] = npe == SPROUT_P6 ? VTK_WEDGE : VTK_TETRA;
     }
     fputs("        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"binary\">\n", f);
-    put_binary(f, conn, ne * (size_t)npe * sizeof *conn, 0);
+    put_binary(f, conn, ne * (size_t)npe * sizeof *conn);
     fputs("        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"binary\">\n", f);
-    put_binary(f, offs, ne * sizeof *offs, 0);
+    put_binary(f, offs, ne * sizeof *offs);
     fputs("        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"binary\">\n", f);
-    put_binary(f, types, ne, 0);
+    put_binary(f, types, ne);
     fputs("        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
     free(conn);
     free(offs);
@@ -312,21 +372,14 @@ static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m, const doubl
     fputs("      </PointData>\n", f);
 
     /* cell data */
-    fputs(m->outputs_dropped && !m->out_growth ? "      <CellData>\n"
+    fputs(m->outputs_dropped && !m->out[SPROUT_OUT_RESULTANT_GROWTH] ? "      <CellData>\n"
                                                : "      <CellData Tensors=\"resultant_growth\">\n",
           f);
     /* before any step the outputs are zeros; after steps that kept none
      * (element_outputs = none) they are left out */
-    struct {
-        const char *name;
-        int nc;
-        const double *v;
-    } outs[] = {{"specified_growth", 9, m->out_G},     {"resultant_growth", 9, m->out_growth},
-                {"residual_strain_rate", 9, m->out_resid_rate}, {"vorticity", 3, m->out_vort},
-                {"polarity", 3, m->out_pol},           {"polarity2", 3, m->out_pol2}};
-    for (size_t k = 0; k < sizeof outs / sizeof *outs; k++)
-        if (outs[k].v || !m->outputs_dropped)
-            put_doubles(f, binary, outs[k].name, outs[k].nc, ne, outs[k].v);
+    for (int k = 0; k < SP_NOUT_EL; k++)
+        if (m->out[k] || !m->outputs_dropped)
+            put_output(f, binary, sp_out_name(k), k, ne, m->out[k]);
     put_doubles(f, binary, "volume", 1, ne, vol);
     put_doubles(f, binary, "quality", 1, ne, qual);
     fputs("      </CellData>\n", f);
@@ -408,6 +461,19 @@ static size_t first_nonfinite(const double *v, size_t n, int nc)
     return bad;
 }
 
+static size_t first_nonfinite_float(const float *v, size_t n, int nc)
+{
+    size_t bad = n;
+    if (!v)
+        return n;
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (n >= SP_PAR_MIN))
+    for (size_t i = 0; i < n; i++)
+        for (int k = 0; k < nc; k++)
+            if (!isfinite(v[i * (size_t)nc + (size_t)k]) && i < bad)
+                bad = i;
+    return bad;
+}
+
 /* Nothing non-finite is ever written: it would be a state no reader can
  * use and no step can continue from (e.g. a tissue grown past what double
  * precision holds). Names the array and the vertex or element. */
@@ -423,12 +489,6 @@ static int check_finite(sprout_ctx *ctx, const sprout_mesh *m, const char *path,
     } arrays[] = {
         {"position", m->x, nv, 3, 1},
         {"displacement_rate", m->out_u, nv, 3, 1},
-        {"specified_growth", m->out_G, ne, 9, 0},
-        {"resultant_growth", m->out_growth, ne, 9, 0},
-        {"residual_strain_rate", m->out_resid_rate, ne, 9, 0},
-        {"vorticity", m->out_vort, ne, 3, 0},
-        {"polarity", m->out_pol, ne, 3, 0},
-        {"polarity2", m->out_pol2, ne, 3, 0},
         {"volume", vol, ne, 1, 0},
         {"quality", qual, ne, 1, 0},
     };
@@ -441,6 +501,14 @@ static int check_finite(sprout_ctx *ctx, const sprout_mesh *m, const char *path,
             return sp_error(ctx, SPROUT_ENAN,
                             "%s: not written: step %d: morphogen %s at vertex %zu is %g",
                             path, m->step, m->fields[f].name, i, m->fields[f].v[i]);
+    }
+    for (int k = 0; k < SP_NOUT_EL; k++) {
+        size_t i = first_nonfinite_float(m->out[k], ne, sp_out_width(k));
+        if (i < ne)
+            return sp_error(ctx, SPROUT_ENAN,
+                            "%s: not written: step %d: %s of element %zu is not finite "
+                            "(growth beyond what single precision holds, 3.4e38?)",
+                            path, m->step, sp_out_name(k), i);
     }
     for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++) {
         size_t i = first_nonfinite(arrays[a].v, arrays[a].n, arrays[a].nc);

@@ -87,7 +87,7 @@ static unsigned char *unbase64(const char *p, const char *end, size_t *n)
     return out;
 }
 
-enum { T_F64, T_I64, T_I32, T_U8 };
+enum { T_F64, T_I64, T_I32, T_U8, T_F32 };
 
 /* One DataArray's values as doubles; *count receives their number. */
 static int read_array(rd *r, const char *tag, const char *tagend, const char *body,
@@ -100,10 +100,11 @@ static int read_array(rd *r, const char *tag, const char *tagend, const char *bo
         return sp_error(r->ctx, SPROUT_EPARSE, "%s:%d: DataArray %s without type or format",
                         r->path, line_of(r, tag), name);
     int t = !strcmp(type, "Float64") ? T_F64 : !strcmp(type, "Int64") ? T_I64
-          : !strcmp(type, "Int32") ? T_I32 : !strcmp(type, "UInt8") ? T_U8 : -1;
+          : !strcmp(type, "Int32") ? T_I32 : !strcmp(type, "UInt8") ? T_U8
+          : !strcmp(type, "Float32") ? T_F32 : -1;
     if (t < 0)
         return sp_error(r->ctx, SPROUT_EPARSE,
-                        "%s:%d: DataArray %s has type %s (expected Float64, Int64, Int32 or UInt8)",
+                        "%s:%d: DataArray %s has type %s (expected Float64, Float32, Int64, Int32 or UInt8)",
                         r->path, line_of(r, tag), name, type);
     if (!strcmp(format, "ascii")) {
         size_t cap = 64, n = 0;
@@ -149,7 +150,7 @@ static int read_array(rd *r, const char *tag, const char *tagend, const char *bo
         return sp_error(r->ctx, SPROUT_EPARSE, "%s:%d: DataArray %s: bad base64 (or out of memory)",
                         r->path, line_of(r, body), name);
     uint64_t hdr = 0;
-    static const int SIZE[] = {8, 8, 4, 1};
+    static const int SIZE[] = {8, 8, 4, 1, 4};
     if (nb >= 8)
         memcpy(&hdr, raw, 8);
     if (nb < 8 || hdr != nb - 8 || hdr % (uint64_t)SIZE[t]) {
@@ -173,6 +174,10 @@ static int read_array(rd *r, const char *tag, const char *tagend, const char *bo
             int64_t x;
             memcpy(&x, d + 8 * i, 8);
             v[i] = (double)x;
+        } else if (t == T_F32) {
+            float x;
+            memcpy(&x, d + 4 * i, 4);
+            v[i] = x;
         } else if (t == T_I32) {
             int32_t x;
             memcpy(&x, d + 4 * i, 4);
@@ -498,16 +503,33 @@ int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
                               path, a->line, a->name, a->n, nck, ne);
                 goto done;
             }
-            double **slot = k == 0 ? &m->out_G : k == 1 ? &m->out_growth
-                          : k == 2 ? &m->out_resid_rate : k == 3 ? &m->out_vort
-                          : k == 4 ? &m->out_pol : k == 5 ? &m->out_pol2 : &m->resid;
             if (k == 6) {
                 memcpy(m->resid, a->v, a->n * sizeof *a->v);
-            } else {
-                free(*slot);
-                *slot = a->v;
-                a->v = NULL;
+                continue;
             }
+            /* into the kept form (floats; a tensor by 6 numbers) */
+            size_t w = (size_t)sp_out_width(k);
+            float *kept = malloc(w * (size_t)ne * sizeof *kept + 1);
+            if (!kept) {
+                rc = sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
+                goto done;
+            }
+            size_t bad = (size_t)ne;
+            for (size_t e = 0; e < (size_t)ne; e++) {
+                sp_out_pack(k, &a->v[(size_t)nck * e], &kept[w * e]);
+                for (size_t c = 0; c < w && bad == (size_t)ne; c++)
+                    if (!isfinite(kept[w * e + c]))
+                        bad = e;
+            }
+            if (bad < (size_t)ne) {
+                free(kept);
+                rc = sp_error(ctx, SPROUT_EPARSE,
+                              "%s:%d: %s of element %zu is not finite in single precision",
+                              path, a->line, a->name, bad);
+                goto done;
+            }
+            free(m->out[k]);
+            m->out[k] = kept;
             continue;
         }
         if (a->sec == SEC_POINTS || a->sec == SEC_CELLS)
@@ -519,7 +541,7 @@ int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
     m->t = t;
     m->step = step;
     /* a stage written after steps that kept no per-element outputs */
-    m->outputs_dropped = !m->out_G && m->out_u;
+    m->outputs_dropped = !m->out[0] && m->out_u;
     *out = m;
     m = NULL;
 done:

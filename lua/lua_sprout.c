@@ -739,12 +739,13 @@ static int m_output(lua_State *L)
     sprout_mesh *m = check_mesh(L, 1)->m;
     int which = luaL_checkoption(L, 2, NULL, OUTPUT_NAMES);
     int e = check_element(L, m, 3);
-    const double *v = sprout_mesh_output(m, OUTPUT_IDS[which]);
+    double v[9 * 6]; /* the most: a prism's residual strain, 9 at each of 6 points */
+    int rc = sprout_mesh_output_element(m, OUTPUT_IDS[which], e, v);
     int n = OUTPUT_SIZES[which];
-    if (!v && sprout_mesh_step_number(m) > 0)
+    if (rc && sprout_mesh_step_number(m) > 0)
         return luaL_error(L, "output %s: not kept: the last step ran with option "
                           "element_outputs = none", OUTPUT_NAMES[which]);
-    if (!v)
+    if (rc)
         return luaL_error(L, "output %s: no step has been taken yet", OUTPUT_NAMES[which]);
     /* the retained strain is kept per quadrature point: 6 in a prism
      * (optional argument 4 picks one, 1-based; default the first) */
@@ -754,7 +755,7 @@ static int m_output(lua_State *L)
         return luaL_error(L, "output %s: quadrature point %d out of range 1..%d",
                           OUTPUT_NAMES[which], (int)q, nq);
     for (int k = 0; k < n; k++)
-        lua_pushnumber(L, v[(size_t)n * (nq * (size_t)e + (size_t)(q - 1)) + k]);
+        lua_pushnumber(L, v[(size_t)n * (size_t)(q - 1) + k]);
     return n;
 }
 

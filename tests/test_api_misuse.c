@@ -587,6 +587,29 @@ static void t_mesh_output(void)
     CHECK(sprout_mesh_output(mesh, (enum sprout_output)-1) == NULL);
 }
 
+static void t_mesh_output_element(void)
+{
+    double v[54];
+    int ne = sprout_mesh_num_elements(mesh);
+    CHECK(sprout_mesh_output_element(NULL, SPROUT_OUT_POLARITY, 0, v) == SPROUT_EMISUSE);
+    CHECK(sprout_mesh_output_element(mesh, SPROUT_OUT_POLARITY, 0, NULL) == SPROUT_EMISUSE);
+    CHECK(sprout_mesh_output_element(mesh, SPROUT_OUT_POLARITY, -1, v) == SPROUT_EMISUSE);
+    CHECK(sprout_mesh_output_element(mesh, SPROUT_OUT_POLARITY, ne, v) == SPROUT_EMISUSE);
+    CHECK(sprout_mesh_output_element(mesh, SPROUT_OUT_DISPLACEMENT_RATE, 0, v) ==
+          SPROUT_EMISUSE);
+    CHECK(sprout_mesh_output_element(mesh, (enum sprout_output)-1, 0, v) == SPROUT_EMISUSE);
+    /* before any step: not there */
+    CHECK(sprout_mesh_output_element(mesh, SPROUT_OUT_RESULTANT_GROWTH, 0, v) == SPROUT_EINVAL);
+    CHECK(sprout_mesh_output_element(mesh, SPROUT_OUT_RESIDUAL_STRAIN, 0, v) == SPROUT_OK);
+    /* after a step: element ne-1 as in the whole array */
+    CHECK_OK(ctx, sprout_step(ctx, mesh, NULL, NULL));
+    const double *G = sprout_mesh_output(mesh, SPROUT_OUT_RESULTANT_GROWTH);
+    CHECK(G && sprout_mesh_output_element(mesh, SPROUT_OUT_RESULTANT_GROWTH, ne - 1, v) ==
+                   SPROUT_OK);
+    for (int k = 0; G && k < 9; k++)
+        CHECK(v[k] == G[9 * (size_t)(ne - 1) + (size_t)k]);
+}
+
 /* ------------------------------------------------------------------ step */
 
 static void t_step(void)
@@ -839,7 +862,7 @@ static const struct {
     T(field_count), T(field_name), T(field_find), T(field_add), T(field_read),
     T(field_write), T(field_was_set), T(field_set_diffusion), T(field_set_decay),
     T(field_diffusion), T(field_decay), T(field_production), T(field_clamp),
-    T(field_clamps), T(mesh_output), T(step), T(mesh_shape_sized), T(mesh_refine),
+    T(field_clamps), T(mesh_output), T(mesh_output_element), T(step), T(mesh_shape_sized), T(mesh_refine),
     T(mesh_elide), T(write_vtu), T(write_msh), T(write_pvd), T(run),
     T(run_with), T(run_opts_init), T(state_write), T(state_read),
     T(version), T(version_number), T(render_opts_init), T(render_rgb), T(render_png), T(write_png), T(read_vtu),

@@ -92,8 +92,10 @@ static void check_same_mesh(const sprout_mesh *a, const sprout_mesh *b, const ch
     CHECK_MSG(same(a->resid, b->resid, 9 * ne * sizeof(double)), "%s: residual strain differs",
               what);
     CHECK_MSG(same(a->young, b->young, ne * sizeof(double)), "%s: moduli differ", what);
-    CHECK_MSG(same(a->out_growth, b->out_growth, 9 * ne * sizeof(double)), "%s: outputs differ",
-              what);
+    for (int k = 0; k < SP_NOUT_EL; k++)
+        CHECK_MSG((!a->out[k] && !b->out[k]) ||
+                      same(a->out[k], b->out[k], (size_t)sp_out_width(k) * ne * sizeof(float)),
+                  "%s: output %s differs", what, sp_out_name(k));
     CHECK_MSG(same(a->out_u, b->out_u, 3 * nv * sizeof(double)), "%s: displacements differ", what);
     CHECK_MSG(!a->fixed == !b->fixed && a->nfixed == b->nfixed &&
                   (!a->fixed || same(a->fixed, b->fixed, nv)),

@@ -375,9 +375,9 @@ static void test_carry(sprout_ctx *ctx)
     m->out_u = malloc((size_t)3 * nv0 * sizeof *m->out_u);
     for (int i = 0; i < 3 * nv0; i++)
         m->out_u[i] = i;
-    m->out_vort = malloc((size_t)3 * ne0 * sizeof *m->out_vort);
+    float *vort = m->out[SPROUT_OUT_VORTICITY] = malloc((size_t)3 * ne0 * sizeof *vort);
     for (int i = 0; i < 3 * ne0; i++)
-        m->out_vort[i] = i / 3;
+        vort[i] = (float)(i / 3);
     int topo = m->topo_version;
     /* split every edge (reduction keeps all: every face has 3) */
     sp_edges E;
@@ -428,7 +428,7 @@ static void test_carry(sprout_ctx *ctx)
             bad++;
             continue;
         }
-        bad += m->young[e] != 1.0 + p || m->out_vort[3 * e] != p;
+        bad += m->young[e] != 1.0 + p || m->out[SPROUT_OUT_VORTICITY][3 * e] != p;
         for (int k = 0; k < 9; k++)
             bad += m->resid[9 * e + k] != p + 0.01 * k;
         double cen[3] = {0, 0, 0};

@@ -89,7 +89,8 @@ static void patch_test(sprout_ctx *ctx)
     CHECK(max_resid_rate(m) <= 1e-10 * gmax);
     /* the frame: p along d1 in every element */
     const double *p = sprout_mesh_output(m, SPROUT_OUT_POLARITY);
-    CHECK(fabs(p[0] - 0.6) < 1e-12 && fabs(p[1] - 0.8) < 1e-12);
+    /* (outputs are kept in single precision: its rounding, 2^-24 relative) */
+    CHECK(fabs(p[0] - 0.6) <= 0x1p-24 && fabs(p[1] - 0.8) <= 0x1p-24);
     sprout_mesh_destroy(&m);
 }
 

@@ -234,8 +234,11 @@ int main(void)
         nvals = 64;
         check_vtu("step.vtu", m, "specified_growth", vals, &nvals);
         const double *G = sprout_mesh_output(m, SPROUT_OUT_SPECIFIED_GROWTH);
+        /* kept as floats, written with the 9 digits that give a float back */
+        CHECK(G && nvals == 54);
         for (int i = 0; G && i < 54 && i < nvals; i++)
-            CHECK(vals[i] == G[i]);
+            CHECK_MSG((float)vals[i] == (float)G[i] && (double)(float)G[i] == G[i],
+                      "specified_growth %d: %.9g in the file, %.9g in the mesh", i, vals[i], G[i]);
     } else {
         printf("note: sprout_step failed (%s); post-step output not checked\n",
                sprout_errmsg(ctx));

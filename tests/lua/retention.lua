@@ -21,13 +21,16 @@ local function run(S, steps)
 end
 
 local m1 = run(1, 1)
-local norm_err, trace_err, differ, vmax = 0, 0, 0, 0
+-- the rate is kept in single precision: equal to its 24 bits
+local FLT = 2 ^ -24
+local norm_err, trace_err, differ, vmax, rmax = 0, 0, 0, 0, 0
 for e = 1, m1:nelements() do
   local R = { m1:output("residual_strain", e) }
   local Rr = { m1:output("residual_strain_rate", e) }
   local n1, n2, t1, t2, d = 0, 0, R[1] + R[5] + R[9], 0.1 * (Rr[1] + Rr[5] + Rr[9]), 0
   for k = 1, 9 do n1 = n1 + R[k] ^ 2; n2 = n2 + (0.1 * Rr[k]) ^ 2; d = math.max(d, math.abs(R[k] - 0.1 * Rr[k])) end
   norm_err = math.max(norm_err, math.abs(math.sqrt(n1) - math.sqrt(n2)))
+  rmax = math.max(rmax, math.sqrt(n1))
   trace_err = math.max(trace_err, math.abs(t1 - t2))
   differ = math.max(differ, d)
   local w = { m1:output("vorticity", e) }
@@ -35,17 +38,23 @@ for e = 1, m1:nelements() do
 end
 print(string.format("S = 1: |QRQ^T| - |R| <= %.2e, trace difference <= %.2e, entries differ by up to %.2e (max vorticity %.3f)",
   norm_err, trace_err, differ, vmax))
-check(norm_err < 1e-14 and trace_err < 1e-14, "the stored residual is not a rotation of the step's residual")
+print(string.format("  (largest |R| %.3e: single precision's rounding of the rate %.1e)", rmax, rmax * FLT))
+check(rmax > 0 and norm_err < 8 * FLT * rmax and trace_err < 8 * FLT * rmax,
+  "the stored residual is not a rotation of the step's residual")
 check(differ > 1e-6, "the residual was not rotated although the tissue rotates")
 
 local m0 = run(0, 1)
-local same = 0
+local same, big = 0, 0
 for e = 1, m0:nelements() do
   local R = { m0:output("residual_strain", e) }
   local Rr = { m0:output("residual_strain_rate", e) }
-  for k = 1, 9 do same = math.max(same, math.abs(R[k] - 0.1 * Rr[k])) end
+  for k = 1, 9 do
+    same = math.max(same, math.abs(R[k] - 0.1 * Rr[k]))
+    big = math.max(big, math.abs(R[k]))
+  end
 end
-check(same < 1e-15, "with S = 0 the residual is stored as it is")
+print(string.format("S = 0: stored residual vs the rate x dt: %.2e (largest entry %.3e)", same, big))
+check(big > 0 and same <= 2 * FLT * big, "with S = 0 the residual is stored as it is")
 
 -- the retained strain changes the next steps
 local a, b = run(1, 3), run(0, 3)

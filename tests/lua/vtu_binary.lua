@@ -66,14 +66,16 @@ end
 check(ce, "connectivity differs")
 local types = array(text, "types", "<B")
 check(#types == m:nelements() and types[1] == 10, "types")
-local g = array(text, "specified_growth", "<d")
+-- the element outputs are kept as floats and written as Float32
+check(text:find('type="Float32" Name="specified_growth"', 1, true), "specified_growth not Float32")
+local g = array(text, "specified_growth", "<f")
 check(#g == 9 * m:nelements() and math.abs(g[1] - m:output("specified_growth", 1)) == 0, "specified_growth")
 print(string.format("binary .vtu decodes exactly: %d points, %d cells", m:nvertices(), m:nelements()))
 
 -- a mesh whose cell arrays exceed the writer's 3 MiB encoding pieces, so
 -- that several pieces join up: every value of a 9-component array and the
 -- points, bit for bit
-local big = sprout.sphere { radius = 1, resolution = 10 }
+local big = sprout.sphere { radius = 1, resolution = 15 }
 big:step(function(m)
   local X, Y, Z = m:initial_coords()
   local K, K2 = m:field("KPAR"), m:field("KPER")
@@ -83,8 +85,8 @@ path = os.tmpname()
 big:write_vtu(path)
 f = assert(io.open(path, "rb")); text = f:read("a"); f:close(); os.remove(path)
 local ne = big:nelements()
-check(9 * 8 * ne > 3 * 1024 * 1024, "the test mesh is too small to need several pieces")
-local G = array(text, "resultant_growth", "<d")
+check(9 * 4 * ne > 3 * 1024 * 1024, "the test mesh is too small to need several pieces")
+local G = array(text, "resultant_growth", "<f")
 local ge = #G == 9 * ne
 for e = 1, ne do
   local t = { big:output("resultant_growth", e) }
