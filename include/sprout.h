@@ -377,9 +377,11 @@ enum sprout_output {
  * For these the array returned is a copy in double, 9 or 3 numbers per
  * element, that the first call after a step makes (72 or 24 bytes per
  * element, on top; NULL also when out of memory) and the mesh keeps until
- * the outputs change (the next step, refinement, elision); the residual
- * strain and displacement rate are the mesh's own doubles.
- * sprout_mesh_output_element reads one element without the copy. */
+ * the outputs change (the next step, refinement, elision, reset). The
+ * residual strain, state that later steps use, is kept in double, by its 6
+ * distinct numbers per quadrature point (it is symmetric): its array too is
+ * such a copy, 9 per point. The displacement rate is the mesh's own array.
+ * sprout_mesh_output_element reads one element without a copy. */
 const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which);
 /* The numbers of output `which` for element e into out (9 or 3 as above;
  * the residual strain: 9 per quadrature point). SPROUT_EINVAL if the output

@@ -214,7 +214,7 @@ static void write_mesh(writer *w, const sprout_mesh *m)
     section(w, "mesh.x", T_F64, 3 * nv, m->x);
     section(w, "mesh.x0", T_F64, 3 * nv, m->x0);
     section(w, "mesh.conn", T_I32, (size_t)m->type * ne, m->conn);
-    section(w, "mesh.resid", T_F64, 9 * nq * ne, m->resid);
+    section(w, "mesh.resid", T_F64, SP_RESID_N * nq * ne, m->resid);
     if (m->fixed)
         section(w, "mesh.fixed", T_U8, nv, m->fixed);
     if (m->young)
@@ -749,7 +749,7 @@ static int read_mesh(sprout_ctx *ctx, const sp_state *st, sprout_mesh **out)
     m->initial_max_edge = reals[1];
     void *p;
     if ((rc = get(ctx, st, "mesh.x0", T_F64, 3 * snv, m->x0, 1)) < 0 ||
-        (rc = get(ctx, st, "mesh.resid", T_F64, 9 * (size_t)nq * sne, m->resid, 1)) < 0)
+        (rc = get(ctx, st, "mesh.resid", T_F64, SP_RESID_N * (size_t)nq * sne, m->resid, 1)) < 0)
         goto fail;
     if ((rc = get_new(ctx, st, "mesh.fixed", T_U8, snv, &p, 0)) < 0)
         goto fail;

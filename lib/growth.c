@@ -110,7 +110,8 @@ void sp_growth_target(const sprout_mesh *m, int e, const double *G, double dt, i
         memcpy(phi, A, sizeof A);
     for (int qp = 0; qp < nq; qp++) {
         double *t = &eps[9 * qp];
-        const double *R = &m->resid[9 * ((size_t)e * nq + qp)];
+        double R[9];
+        sp_sym6_unpack(&m->resid[SP_RESID_N * ((size_t)e * nq + qp)], R);
         for (int k = 0; k < 9; k++)
             t[k] = phi[k] + s * R[k];
     }
@@ -205,7 +206,7 @@ int sp_growth_any(const sp_growth_src *src)
         if (KP[i] != 0 || KR[i] != 0 || (kpar2_set && KP2[i] != 0))
             return 1;
     if (src->s > 0) {
-        size_t n = (size_t)9 * sp_element_nqp(m->type) * m->ne;
+        size_t n = (size_t)SP_RESID_N * sp_element_nqp(m->type) * m->ne;
         for (size_t i = 0; i < n; i++)
             if (m->resid[i] != 0)
                 return 1;

@@ -49,6 +49,8 @@ typedef struct sp_set {
 /* The per-element outputs a step keeps (enum sprout_output up to
  * SPROUT_OUT_POLARITY2) */
 #define SP_NOUT_EL 6
+/* doubles per quadrature point of the residual strain (xx yy zz xy yz xz) */
+#define SP_RESID_N 6
 
 struct sprout_mesh {
     unsigned long serial;     /* unique per mesh object, for solver caches */
@@ -83,7 +85,9 @@ struct sprout_mesh {
 
     /* per-element state */
     double *young;            /* ne, NULL = option value everywhere */
-    double *resid;            /* 9*ne residual strain R_e (rotated to current) */
+    double *resid;            /* residual strain R (rotated to current), symmetric: SP_RESID_N
+                                 per quadrature point (sp_sym6_pack) */
+    double *resid_full;       /* sprout_mesh_output's copy, 9 per point (sp_out_forget) */
 
     /* per-element outputs of the last step, indexed by enum sprout_output
      * (specified growth to polarity2), as kept: single precision, the

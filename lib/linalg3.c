@@ -120,3 +120,17 @@ int sp_polar_rotation(const double F[9], double R[9])
     sp_mat3_mul(F, Ui, R);
     return 0;
 }
+
+static const int SYM6_I[6] = {0, 4, 8, 1, 5, 2}, SYM6_J[6] = {0, 4, 8, 3, 7, 6};
+
+void sp_sym6_pack(const double A[9], double s[6])
+{
+    for (int c = 0; c < 6; c++)
+        s[c] = c < 3 ? A[SYM6_I[c]] : 0.5 * (A[SYM6_I[c]] + A[SYM6_J[c]]);
+}
+
+void sp_sym6_unpack(const double s[6], double A[9])
+{
+    for (int c = 0; c < 6; c++)
+        A[SYM6_I[c]] = A[SYM6_J[c]] = s[c];
+}

@@ -15,5 +15,10 @@ void sp_mat3_mul(const double A[9], const double B[9], double C[9]);
 /* out = Q A Q^T */
 void sp_mat3_rotate(const double Q[9], const double A[9], double out[9]);
 double sp_mat3_det(const double A[9]);
+/* A symmetric matrix by its 6 distinct entries xx yy zz xy yz xz (each
+ * off-diagonal pair averaged: (a + b) / 2 is a itself when a == b), and
+ * back */
+void sp_sym6_pack(const double A[9], double s[6]);
+void sp_sym6_unpack(const double s[6], double A[9]);
 
 #endif

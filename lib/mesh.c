@@ -12,6 +12,7 @@
 
 #include "internal.h"
 #include "element.h"
+#include "linalg3.h"
 #include "parallel.h"
 
 static const char *ROLE_NAMES[SP_F_NROLES] = {"KPAR", "KPAR2", "KPER", "POL", "POL2"};
@@ -505,9 +506,6 @@ int sp_out_width(int k) { return k <= SPROUT_OUT_RESIDUAL_RATE ? 6 : 3; }
 
 int sp_out_nc(int k) { return k <= SPROUT_OUT_RESIDUAL_RATE ? 9 : 3; }
 
-/* a symmetric tensor's 6 kept numbers: the diagonal, then xy yz xz */
-static const int SYM_I[6] = {0, 4, 8, 1, 5, 2}, SYM_J[6] = {0, 4, 8, 3, 7, 6};
-
 void sp_out_pack(int k, const double *v, float *dst)
 {
     if (sp_out_width(k) == 3) {
@@ -515,8 +513,10 @@ void sp_out_pack(int k, const double *v, float *dst)
             dst[c] = (float)v[c];
         return;
     }
+    double s[6];
+    sp_sym6_pack(v, s);
     for (int c = 0; c < 6; c++)
-        dst[c] = (float)(c < 3 ? v[SYM_I[c]] : 0.5 * (v[SYM_I[c]] + v[SYM_J[c]]));
+        dst[c] = (float)s[c];
 }
 
 void sp_out_unpack(int k, const float *src, double *v)
@@ -526,12 +526,16 @@ void sp_out_unpack(int k, const float *src, double *v)
             v[c] = src[c];
         return;
     }
+    double s[6];
     for (int c = 0; c < 6; c++)
-        v[SYM_I[c]] = v[SYM_J[c]] = src[c];
+        s[c] = src[c];
+    sp_sym6_unpack(s, v);
 }
 
 void sp_out_forget(sprout_mesh *m)
 {
+    free(m->resid_full);
+    m->resid_full = NULL;
     for (int k = 0; k < SP_NOUT_EL; k++) {
         free(m->out_full[k]);
         m->out_full[k] = NULL;
@@ -588,7 +592,7 @@ void sprout_mesh_reset(sprout_mesh *m)
     if (!m)
         return;
     memcpy(m->x, m->x0, (size_t)3 * m->nv * sizeof *m->x);
-    memset(m->resid, 0, (size_t)9 * m->ne * sp_element_nqp(m->type) * sizeof *m->resid);
+    memset(m->resid, 0, (size_t)SP_RESID_N * m->ne * sp_element_nqp(m->type) * sizeof *m->resid);
     free_outputs(m);
     m->t = 0;
     m->step = 0;
@@ -615,7 +619,7 @@ int sp_mesh_create(sprout_ctx *ctx, int type, int nv, double *x, int ne, int *co
     if ((rc = sp_mesh_validate(ctx, type, nv, x, ne, conn, NULL)))
         goto fail;
     m->x0 = malloc((size_t)3 * nv * sizeof *m->x0);
-    m->resid = calloc((size_t)9 * ne * sp_element_nqp(type), sizeof *m->resid);
+    m->resid = calloc((size_t)SP_RESID_N * ne * sp_element_nqp(type), sizeof *m->resid);
     if (!m->x0 || !m->resid) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory creating mesh");
         goto fail;
@@ -912,6 +916,22 @@ int sprout_mesh_set_element_young(sprout_ctx *ctx, sprout_mesh *m, int e, double
     return SPROUT_OK;
 }
 
+/* the residual strain, 9 per quadrature point (made when first asked for;
+ * the mesh belongs to one thread at a time, so filling its cache is safe) */
+static const double *resid_full(sprout_mesh *m)
+{
+    if (m->resid_full)
+        return m->resid_full;
+    size_t np = (size_t)m->ne * (size_t)sp_element_nqp(m->type);
+    double *v = malloc(9 * np * sizeof *v + 1);
+    if (!v)
+        return NULL;
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (np >= SP_PAR_MIN))
+    for (size_t p = 0; p < np; p++)
+        sp_sym6_unpack(&m->resid[SP_RESID_N * p], &v[9 * p]);
+    return m->resid_full = v;
+}
+
 const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which)
 {
     if (!m)
@@ -923,7 +943,7 @@ const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which)
     case SPROUT_OUT_VORTICITY:
     case SPROUT_OUT_POLARITY:
     case SPROUT_OUT_POLARITY2: break;
-    case SPROUT_OUT_RESIDUAL_STRAIN: return m->resid;
+    case SPROUT_OUT_RESIDUAL_STRAIN: return resid_full((sprout_mesh *)m);
     case SPROUT_OUT_DISPLACEMENT_RATE: return m->out_u;
     default: return NULL;
     }
@@ -952,7 +972,8 @@ int sprout_mesh_output_element(const sprout_mesh *m, enum sprout_output which, i
     int nq = sp_element_nqp(m->type);
     switch (which) {
     case SPROUT_OUT_RESIDUAL_STRAIN:
-        memcpy(out, &m->resid[(size_t)9 * nq * (size_t)e], (size_t)9 * nq * sizeof *out);
+        for (int q = 0; q < nq; q++)
+            sp_sym6_unpack(&m->resid[SP_RESID_N * ((size_t)nq * e + q)], &out[9 * q]);
         return SPROUT_OK;
     case SPROUT_OUT_DISPLACEMENT_RATE: return SPROUT_EMISUSE; /* per vertex */
     case SPROUT_OUT_SPECIFIED_GROWTH:

@@ -15,7 +15,7 @@
 typedef struct elem_arr {
     size_t moff;  /* offset of the pointer in struct sprout_mesh */
     size_t noff;  /* and in sp_mesh_next */
-    size_t size;  /* bytes per element; 0 = 9 doubles per quadrature point */
+    size_t size;  /* bytes per element; 0 = the residual strain's SP_RESID_N doubles per point */
 } elem_arr;
 
 #define EA(f, s) {offsetof(sprout_mesh, f), offsetof(sp_mesh_next, f), s}
@@ -43,7 +43,8 @@ static void **next_slot(sp_mesh_next *n, int k)
 
 static size_t elem_size(int k)
 {
-    return ELEM[k].size ? ELEM[k].size : 9 * sizeof(double) * (size_t)sp_element_nqp(SPROUT_T4);
+    return ELEM[k].size ? ELEM[k].size
+                        : SP_RESID_N * sizeof(double) * (size_t)sp_element_nqp(SPROUT_T4);
 }
 
 int sp_mesh_next_init(sp_mesh_next *n, const sprout_mesh *m, int nv2, int ne2)

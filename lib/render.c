@@ -23,6 +23,7 @@
 
 #include "element.h"
 #include "internal.h"
+#include "linalg3.h"
 
 /* supersampling: the scene is drawn at SS x SS samples per pixel and
  * box-filtered, which smooths the silhouettes */
@@ -203,6 +204,7 @@ typedef struct field_src {
     const double *v; /* n * nc values; NULL: zeros (an output before any step) */
     const float *kept; /* or an element output as kept (sp_out index `out`) */
     int out;
+    int resid;       /* or the residual strain: the mean over an element's points */
     int index;       /* morphogen index, or -1 */
 } field_src;
 
@@ -242,7 +244,8 @@ static int find_field(sprout_ctx *ctx, const sprout_mesh *m, const char *name, f
                                 "element_outputs = none", name);
             fs->on_cells = 1;
             fs->nc = nc[k];
-            fs->v = k == 3 ? m->resid : NULL;
+            fs->v = NULL;
+            fs->resid = k == 3;
             fs->kept = OUT[k] >= 0 ? m->out[OUT[k]] : NULL;
             fs->out = OUT[k];
             fs->index = k >= 7 ? -2 - (k - 7) : -1; /* -2 volume, -3 quality */
@@ -257,6 +260,19 @@ static int find_field(sprout_ctx *ctx, const sprout_mesh *m, const char *name, f
                     "specified_growth, resultant_growth, residual_strain_rate, residual_strain, "
                     "vorticity, polarity, polarity2, volume, quality)",
                     name, names);
+}
+
+/* element e's residual strain, the mean over its quadrature points */
+static void resid_mean(const sprout_mesh *m, int e, double d[9])
+{
+    int nq = sp_element_nqp(m->type);
+    double R[9];
+    memset(d, 0, 9 * sizeof *d);
+    for (int q = 0; q < nq; q++) {
+        sp_sym6_unpack(&m->resid[SP_RESID_N * ((size_t)nq * e + q)], R);
+        for (int k = 0; k < 9; k++)
+            d[k] += R[k] / nq;
+    }
 }
 
 static const char *const VEC_COMP[] = {"x", "y", "z"};
@@ -302,11 +318,13 @@ static int reduce_field(sprout_ctx *ctx, const sprout_mesh *m, const field_src *
             v = sprout_mesh_element_volume(m, i);
         else if (fs->index == -3)
             v = sprout_mesh_element_quality(m, i);
-        else if (fs->v || fs->kept) {
+        else if (fs->v || fs->kept || fs->resid) {
             double d[9];
-            const double *p = fs->kept ? d : fs->v + (size_t)i * nc;
+            const double *p = fs->kept || fs->resid ? d : fs->v + (size_t)i * nc;
             if (fs->kept)
                 sp_out_unpack(fs->out, fs->kept + (size_t)sp_out_width(fs->out) * i, d);
+            if (fs->resid)
+                resid_mean(m, i, d);
             if (red == SPROUT_REDUCE_COMPONENT)
                 v = p[comp];
             else if (red == SPROUT_REDUCE_TRACE)

@@ -245,7 +245,7 @@ static double commit_outputs(const sp_growth_src *gs, sprout_mesh *m, const sp_g
                 sp_mat3_rotate(Q, R, Rq);
             else
                 memcpy(Rq, R, sizeof Rq);
-            memcpy(&resid[9 * ((size_t)nq * e + q)], Rq, sizeof Rq);
+            sp_sym6_pack(Rq, &resid[SP_RESID_N * ((size_t)nq * e + q)]);
         }
     }
     return maxr;

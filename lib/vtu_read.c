@@ -17,6 +17,7 @@
 
 #include "element.h"
 #include "internal.h"
+#include "linalg3.h"
 
 typedef struct rd {
     sprout_ctx *ctx;
@@ -503,8 +504,9 @@ int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
                               path, a->line, a->name, a->n, nck, ne);
                 goto done;
             }
-            if (k == 6) {
-                memcpy(m->resid, a->v, a->n * sizeof *a->v);
+            if (k == 6) { /* 9 per quadrature point, kept by 6 */
+                for (size_t p = 0; p < a->n / 9; p++)
+                    sp_sym6_pack(&a->v[9 * p], &m->resid[SP_RESID_N * p]);
                 continue;
             }
             /* into the kept form (floats; a tensor by 6 numbers) */

@@ -89,7 +89,7 @@ static void check_same_mesh(const sprout_mesh *a, const sprout_mesh *b, const ch
     CHECK_MSG(same(a->x, b->x, 3 * nv * sizeof(double)), "%s: positions differ", what);
     CHECK_MSG(same(a->x0, b->x0, 3 * nv * sizeof(double)), "%s: initial positions differ", what);
     CHECK_MSG(same(a->conn, b->conn, 4 * ne * sizeof(int)), "%s: elements differ", what);
-    CHECK_MSG(same(a->resid, b->resid, 9 * ne * sizeof(double)), "%s: residual strain differs",
+    CHECK_MSG(same(a->resid, b->resid, SP_RESID_N * ne * sizeof(double)), "%s: residual strain differs",
               what);
     CHECK_MSG(same(a->young, b->young, ne * sizeof(double)), "%s: moduli differ", what);
     for (int k = 0; k < SP_NOUT_EL; k++)

@@ -124,7 +124,7 @@ int main(void)
     sp_growth_targets(m, Gm, 0.1, SP_GROWTH_EXPONENTIAL, 0, eps);
     CHECK(fabs(eps[0] - expm1(0.1)) < 1e-15);
     for (int e = 0; e < m->ne; e++)
-        m->resid[9 * e + 1] = m->resid[9 * e + 3] = 0.2;
+        m->resid[SP_RESID_N * e + 3] = 0.2; /* xy (and yx) */
     sp_growth_targets(m, Gm, 0.1, SP_GROWTH_LINEAR, 0.5, eps);
     CHECK(fabs(eps[1] - 0.2 * pow(0.5, 0.1)) < 1e-15 && fabs(eps[0] - 0.1) < 1e-15);
     sp_growth_targets(m, Gm, 0.1, SP_GROWTH_LINEAR, 0, eps);

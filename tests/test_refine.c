@@ -369,8 +369,8 @@ static void test_carry(sprout_ctx *ctx)
         CHECK_OK(ctx, sprout_mesh_fix(ctx, m, i, 1 + (i % 7)));
     for (int e = 0; e < ne0; e++) {
         CHECK_OK(ctx, sprout_mesh_set_element_young(ctx, m, e, 1.0 + e));
-        for (int k = 0; k < 9; k++)
-            m->resid[9 * e + k] = e + 0.01 * k;
+        for (int k = 0; k < SP_RESID_N; k++)
+            m->resid[SP_RESID_N * e + k] = e + 0.01 * k;
     }
     m->out_u = malloc((size_t)3 * nv0 * sizeof *m->out_u);
     for (int i = 0; i < 3 * nv0; i++)
@@ -423,14 +423,14 @@ static void test_carry(sprout_ctx *ctx)
     /* every daughter's data is its parent's, and lies inside it */
     bad = 0;
     for (int e = 0; e < m->ne; e++) {
-        int p = (int)m->resid[9 * e];
+        int p = (int)m->resid[SP_RESID_N * e];
         if (p < 0 || p >= ne0) {
             bad++;
             continue;
         }
         bad += m->young[e] != 1.0 + p || m->out[SPROUT_OUT_VORTICITY][3 * e] != p;
-        for (int k = 0; k < 9; k++)
-            bad += m->resid[9 * e + k] != p + 0.01 * k;
+        for (int k = 0; k < SP_RESID_N; k++)
+            bad += m->resid[SP_RESID_N * e + k] != p + 0.01 * k;
         double cen[3] = {0, 0, 0};
         for (int j = 0; j < 4; j++)
             for (int k = 0; k < 3; k++)
@@ -490,7 +490,7 @@ static unsigned char *eset_flags(sprout_ctx *ctx, const sprout_mesh *m, int s, i
 }
 
 /* After a rebuild of `m` whose elements came from those of the previous
- * mesh (resid[9 e] = the source element's index there; the source sets in
+ * mesh (resid[SP_RESID_N e] = the source element's index there; the source sets in
  * before[s]): element e is in set s iff its source was, and iff its
  * centroid lies in the set's region. Returns the set sizes in n. */
 static void check_esets(sprout_ctx *ctx, const sprout_mesh *m, unsigned char *const *before,
@@ -503,7 +503,7 @@ static void check_esets(sprout_ctx *ctx, const sprout_mesh *m, unsigned char *co
         unsigned char *f = eset_flags(ctx, m, s, &n[s]);
         int bad_src = 0, bad_region = 0, want = 0;
         for (int e = 0; e < m->ne; e++) {
-            int p = (int)m->resid[9 * e];
+            int p = (int)m->resid[SP_RESID_N * e];
             if (p < 0 || p >= ne_before) {
                 bad_src++;
                 continue;
@@ -528,7 +528,7 @@ static void check_esets(sprout_ctx *ctx, const sprout_mesh *m, unsigned char *co
 static void mark_sources(sprout_mesh *m)
 {
     for (int e = 0; e < m->ne; e++)
-        m->resid[9 * e] = e;
+        m->resid[SP_RESID_N * e] = e;
 }
 
 static sprout_mesh *squash(sprout_ctx *ctx, const sprout_mesh *m, int v, int w, double t);
