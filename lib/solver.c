@@ -26,7 +26,7 @@ struct sp_linsys {
     int analysed;              /* L holds a valid symbolic analysis */
     unsigned long mesh_serial; /* what the pattern was built for */
     int topo_version, bs;
-    double *work;          /* 5 n: r, z, p, q, A x */
+    double *work;          /* 3 n: r, p, and z = q (pcg_loop) */
     int factor_valid;      /* L holds a numeric factor (possibly of older values) */
     int refactor_next;     /* the last stale solve was slow: renew before the next */
     sp_amg *amg;           /* AMG hierarchy (possibly of older values), if in use */
@@ -284,7 +284,10 @@ static int pcg_loop(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, 
                     int maxit, double bn, int *its, double *relres, int *rc)
 {
     int n = ls->pat.n;
-    double *r = ls->work, *z = r + n, *p = z + n, *q = p + n;
+    /* z (the preconditioned residual) and q = A p share a vector: z is used
+     * up (copied or added into p) before each product, and q (used up by
+     * the update of x and r) before each preconditioning */
+    double *r = ls->work, *p = r + n, *z = p + n, *q = z;
     sp_pattern_spmv(&ls->pat, ls->vals, x, q);
     for (int i = 0; i < n; i++)
         r[i] = b[i] - q[i];
@@ -338,7 +341,7 @@ static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, doubl
     /* the iteration's vectors: a large system's only while it runs (not
      * held beside the next step's assembly), a small one's kept */
     if (!ls->work &&
-        !(ls->work = malloc(5 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work))) {
+        !(ls->work = malloc(3 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work))) {
         *rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the solve (%d unknowns)", ls->pat.n);
         return 1;
     }
