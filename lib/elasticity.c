@@ -328,9 +328,11 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
         return;
     /* the k products in one pass over the matrix, then every inner
      * product in one pass over the vectors */
-    /* a large system's products only while the guess is made: not held
-     * beside the assembly that comes before it */
-    if (!sv->aw && !(sv->aw = malloc((size_t)SP_NHIST * n * sizeof *sv->aw)))
+    /* a large system's products only while the guess is made (not held
+     * beside the assembly that comes before it), as many as there are
+     * increments; a small one's kept, for all SP_NHIST */
+    int large = n > SP_KEEP_VECTORS_ROWS;
+    if (!sv->aw && !(sv->aw = malloc((size_t)(large ? k : SP_NHIST) * n * sizeof *sv->aw)))
         return;
     double *wk[SP_NHIST];
     for (int i = 0; i < k; i++)
@@ -347,7 +349,7 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
     /* the combination's coefficients (solver.c) */
     int keep = sp_guess_coefficients(G, r, k, a);
     sp_guess_combine(a, keep, (const double *const *)sv->hist, 0, (size_t)n, u);
-    if (n > SP_KEEP_VECTORS_ROWS) {
+    if (large) {
         free(sv->aw);
         sv->aw = NULL;
     }
