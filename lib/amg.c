@@ -1725,6 +1725,9 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
             L->dinv = NULL;
         }
     }
+    /* the V-cycle borrows its caller's output vector for level 0's residual */
+    free(g->lev[0].r);
+    g->lev[0].r = NULL;
     /* stats */
     sp_amg_stats *st = &g->st;
     st->levels = g->nlev;
@@ -1747,7 +1750,7 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
         st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + rr +
                      (L->qs ? 3 * (size_t)L->A.nr * sizeof(int) : 0) +
                      (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(float)) +
-                     3 * (size_t)L->n * sizeof(double);
+                     (k == 0 ? 2 : 3) * (size_t)L->n * sizeof(double);
     }
     st->op_complexity = nnz0 > 0 ? nnzs / nnz0 : 1;
     st->grid_complexity = g->n > 0 ? ns / g->n : 1;
@@ -1789,8 +1792,9 @@ static void coarse_solve(const sp_amg *g, const double *b, double *x)
     }
 }
 
-/* x = V-cycle(b) on level l (x, b: that level's work arrays) */
-static void vcycle(const sp_amg *g, int l)
+/* x = V-cycle(b) on level l (x, b: that level's work arrays; r its
+ * residual's, which on level 0 the caller lends) */
+static void vcycle(const sp_amg *g, int l, double *r)
 {
     const amg_level *L = &g->lev[l];
     if (l == g->nlev - 1) {
@@ -1798,11 +1802,11 @@ static void vcycle(const sp_amg *g, int l)
         return;
     }
     const amg_level *C = &g->lev[l + 1];
-    presmooth(L, g->opt.sweeps, L->b, L->x, L->r);
-    restrict_to(L, L->r, C->b);
-    vcycle(g, l + 1);
+    presmooth(L, g->opt.sweeps, L->b, L->x, r);
+    restrict_to(L, r, C->b);
+    vcycle(g, l + 1, C->r);
     bsr_apply(&L->P, C->x, L->x, 1);
-    postsmooth(L, g->opt.sweeps, L->b, L->x, L->r);
+    postsmooth(L, g->opt.sweeps, L->b, L->x, r);
 }
 
 /* v_perm = v in level 0's order (to = 1), or back (to = 0) */
@@ -1823,8 +1827,9 @@ static void permute(const sp_amg *g, const double *in, double *out, int to)
 
 void sp_amg_apply(const sp_amg *g, const double *r, double *z)
 {
+    /* z, written only at the end, is level 0's residual vector meanwhile */
     permute(g, r, g->lev[0].b, 1);
-    vcycle(g, 0);
+    vcycle(g, 0, z);
     permute(g, g->lev[0].x, z, 0);
 }
 

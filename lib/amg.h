@@ -75,7 +75,8 @@ int sp_amg_setup(sprout_ctx *ctx, const sp_pattern *p, const double *values,
  * setup's transients; the caller makes its values again afterwards. */
 int sp_amg_setup_release(sprout_ctx *ctx, const sp_pattern *p, double **values,
                          const double *coords, const unsigned char *pinned, sp_amg **out);
-/* z = M^-1 r: one V-cycle from a zero guess (z and r may not alias). */
+/* z = M^-1 r: one V-cycle from a zero guess (z and r may not alias; z is
+ * level 0's residual vector until the end). */
 void sp_amg_apply(const sp_amg *amg, const double *r, double *z);
 void sp_amg_destroy(sp_amg **amg);
 void sp_amg_get_stats(const sp_amg *amg, sp_amg_stats *st);
