@@ -961,14 +961,17 @@ static int convert_fine(const sp_pattern *p, const double *values, const unsigne
                 k--;
             }
             A->ci[k] = c;
-            const double *src = values + (size_t)(q0 + t) * bb;
+            const double *src = values + sp_pattern_slot(p, q0 + t) * bb;
             double *blk = A->v + (size_t)k * bb;
             int u = p->ci[q0 + t];
+            /* a block below the diagonal of symmetric storage: its transpose's */
+            int sa = p->slot && u < v ? 1 : bs, sb = sa == bs ? 1 : bs;
             for (int a = 0; a < bs; a++)
                 for (int b = 0; b < bs; b++) {
                     int da = bs * v + a, db = bs * u + b;
-                    blk[a * bs + b] =
-                        pinned && da != db && (pinned[da] || pinned[db]) ? 0 : src[a * bs + b];
+                    blk[a * bs + b] = pinned && da != db && (pinned[da] || pinned[db])
+                                          ? 0
+                                          : src[a * sa + b * sb];
                 }
         }
     }

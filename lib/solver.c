@@ -19,7 +19,7 @@ struct sp_linsys {
     cholmod_common c;
     int started;
     sp_pattern pat;
-    double *vals;              /* the current values (full block storage) */
+    double *vals;              /* the current values (pat's storage: full, or symmetric) */
     cholmod_sparse *A;         /* their upper triangle in CSC, for CHOLMOD */
     int *csc_map;              /* A->x[q] = vals[csc_map[q]] */
     cholmod_factor *L;
@@ -132,12 +132,19 @@ void sp_linsys_destroy(sp_linsys **pls)
 int sp_linsys_setup(sprout_ctx *ctx, sp_linsys *ls, const sprout_mesh *m, int bs, int *rebuilt)
 {
     *rebuilt = 0;
+    /* the elastic matrix in symmetric storage (assembled symmetric to the
+     * bit), except for PETSc, which takes every block */
+    int sym = bs == 3 && SP_OPT(ctx, SP_OPT_SOLVER) != SP_SOLVER_PETSC;
     if (!ls->vals || ls->mesh_serial != m->serial || ls->topo_version != m->topo_version ||
-        ls->bs != bs) {
+        ls->bs != bs || (ls->pat.slot != NULL) != sym) {
         drop_symbolic(ls);
         int rc = sp_pattern_build(ctx, m, bs, &ls->pat);
-        if (rc)
+        if (!rc && sym)
+            rc = sp_pattern_symmetric(ctx, &ls->pat);
+        if (rc) {
+            drop_symbolic(ls);
             return rc;
+        }
         size_t nval = sp_pattern_nvalues(&ls->pat);
         ls->vals = malloc((nval ? nval : 1) * sizeof *ls->vals);
         if (!ls->vals) {
@@ -192,9 +199,13 @@ static int build_csc(sp_linsys *ls)
                 int u = p->ci[q];
                 if (u > v)
                     break;
+                /* entry (k, r) of block (v, u); in symmetric storage
+                 * entry (r, k) of (u, v)'s slot */
+                size_t s = sp_pattern_slot(p, q) * bs * bs;
+                int t = p->slot && u < v;
                 for (int r = 0; r < bs && (u < v || r <= k); r++) {
                     ri[pos] = bs * u + r;
-                    ls->csc_map[pos++] = q * bs * bs + k * bs + r;
+                    ls->csc_map[pos++] = (int)s + (t ? r * bs + k : k * bs + r);
                 }
             }
         }
@@ -210,7 +221,8 @@ size_t sp_linsys_bytes(const sp_linsys *ls)
      * preconditioner: CHOLMOD's peak use since start (factor and
      * workspace), or the AMG hierarchy */
     size_t b = sp_pattern_nvalues(&ls->pat) * sizeof(double) +
-               (size_t)ls->pat.nnzb * sizeof(int) + ((size_t)ls->pat.nv + 1) * sizeof(int);
+               (size_t)ls->pat.nnzb * sizeof(int) * (ls->pat.slot ? 2 : 1) +
+               ((size_t)ls->pat.nv + 1) * sizeof(int);
     if (ls->petsc) /* [PETSc backend] */
         b += sp_petsc_sys_bytes(ls->petsc);
     else if (ls->use_amg && ls->amg) {

@@ -25,12 +25,49 @@ void sp_pattern_free(sp_pattern *p)
     free(p->ci);
     free(p->dpos);
     free(p->offs);
+    free(p->slot);
     free(p->cptr);
     free(p->chunks);
     memset(p, 0, sizeof *p);
 }
 
-size_t sp_pattern_nvalues(const sp_pattern *p) { return (size_t)p->nnzb * p->bs * p->bs; }
+size_t sp_pattern_nvalues(const sp_pattern *p)
+{
+    return (size_t)(p->slot ? p->nslots : p->nnzb) * p->bs * p->bs;
+}
+
+/* the first block of row v on or above the diagonal (an empty row: its end) */
+static int upper_start(const sp_pattern *p, int v)
+{
+    return p->dpos[v] >= 0 ? p->dpos[v] : p->rp[v];
+}
+
+int sp_pattern_symmetric(sprout_ctx *ctx, sp_pattern *p)
+{
+    if (p->slot)
+        return SPROUT_OK;
+    int *slot = malloc((size_t)(p->nnzb > 0 ? p->nnzb : 1) * sizeof *slot);
+    if (!slot)
+        return sp_error(ctx, SPROUT_ENOMEM, "out of memory building the sparsity pattern");
+    /* the upper blocks numbered row by row (a row's start at its diagonal),
+     * then each lower block (v, u) given the slot of (u, v) */
+    int n = 0;
+    for (int v = 0; v < p->nv; v++)
+        for (int q = upper_start(p, v); q < p->rp[v + 1]; q++)
+            slot[q] = n++;
+    SP_PAR_FOR(p->nv)
+    for (int v = 0; v < p->nv; v++)
+        for (int q = p->rp[v]; q < upper_start(p, v); q++) {
+            int u = p->ci[q];
+            const int *row = p->ci + p->rp[u];
+            const int *hit = bsearch(&v, row, (size_t)(p->rp[u + 1] - p->rp[u]), sizeof(int),
+                                     cmp_int);
+            slot[q] = slot[hit - p->ci];
+        }
+    p->slot = slot;
+    p->nslots = n;
+    return SPROUT_OK;
+}
 
 /* Greedy colouring of the chunks in order: a chunk takes the lowest colour
  * that no earlier chunk sharing one of its vertices has (vertex masks of
@@ -237,10 +274,15 @@ void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *
             any |= sk;
         }
     }
+    /* symmetric storage: the blocks below the diagonal are left to their
+     * transposes, which the element adds as blocks (b, a) */
+    const int sym = p->slot != NULL;
     if (!any && bs == 3) {
         for (int a = 0; a < npe; a++)
             for (int b = 0; b < npe; b++) {
-                double *blk = values + (row[a] + offs[a * npe + b]) * 9;
+                if (sym && verts[a] > verts[b])
+                    continue;
+                double *blk = values + sp_pattern_slot(p, (int)(row[a] + offs[a * npe + b])) * 9;
                 const double *k0 = Ke + (3 * a) * nd + 3 * b;
                 for (int i = 0; i < 3; i++)
                     for (int k = 0; k < 3; k++)
@@ -248,14 +290,16 @@ void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *
             }
         return;
     }
-    if (!any && bs == 1) {
+    if (!any && bs == 1 && !sym) {
         for (int ab = 0; ab < npe * npe; ab++)
             values[row[ab / npe] + offs[ab]] += Ke[ab];
         return;
     }
     for (int a = 0; a < npe; a++)
         for (int b = 0; b < npe; b++) {
-            double *blk = values + (row[a] + offs[a * npe + b]) * bb;
+            if (sym && verts[a] > verts[b])
+                continue;
+            double *blk = values + sp_pattern_slot(p, (int)(row[a] + offs[a * npe + b])) * bb;
             for (int i = 0; i < bs; i++) {
                 if (dof[a * bs + i] < 0)
                     continue;
@@ -269,7 +313,7 @@ void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *
 double *sp_pattern_diag(const sp_pattern *p, double *values, int d)
 {
     int v = d / p->bs, i = d % p->bs;
-    return values + (size_t)p->dpos[v] * p->bs * p->bs + (size_t)i * p->bs + i;
+    return values + sp_pattern_slot(p, p->dpos[v]) * p->bs * p->bs + (size_t)i * p->bs + i;
 }
 
 /* y = A x (add = 0) or y += A x (add = 1) on block rows [lo, hi); the
@@ -334,6 +378,40 @@ void sp_bsr_spmv_f(int nr, const int *rp, const int *ci, const float *v, int br,
     SP_SPMV_BODY(spmv_rows_f)
 }
 
+/* block q's values into b, row-major (transposed from its slot if t) */
+SP_INLINE void block_at(const sp_pattern *p, const double *v, int q, int t, int bs, double *b)
+{
+    const double *blk = v + sp_pattern_slot(p, q) * bs * bs;
+    for (int i = 0; i < bs; i++)
+        for (int k = 0; k < bs; k++)
+            b[i * bs + k] = t ? blk[k * bs + i] : blk[i * bs + k];
+}
+
+/* y = A x on rows [lo, hi) of a symmetric-storage pattern: each row's
+ * blocks in column order as in the full form, those below the diagonal
+ * read transposed from their slots: the same numbers added in the same
+ * order, one row per thread at a time, so the same bits for any number of
+ * threads (the compiler's rounding of the products may differ from the
+ * full form's kernel: the two agree to round-off, not always to the bit) */
+SP_INLINE void spmv_sym_rows(const sp_pattern *p, const double *v, const double *x, double *y,
+                             int lo, int hi, int bs)
+{
+    for (int I = lo; I < hi; I++) {
+        double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        for (int q = p->rp[I]; q < p->rp[I + 1]; q++) {
+            int J = p->ci[q];
+            const double *xj = x + (size_t)J * bs;
+            double b[64];
+            block_at(p, v, q, J < I, bs, b);
+            for (int i = 0; i < bs; i++)
+                for (int k = 0; k < bs; k++)
+                    s[i] += b[i * bs + k] * xj[k];
+        }
+        for (int i = 0; i < bs; i++)
+            y[(size_t)I * bs + i] = s[i];
+    }
+}
+
 /* y_j = A x_j for k vectors at once, rows [lo, hi), block size bs */
 SP_INLINE void spmv_multi_rows(const sp_pattern *p, const double *v, int k,
                                       const double *const *x, double *const *y, int lo, int hi,
@@ -342,7 +420,12 @@ SP_INLINE void spmv_multi_rows(const sp_pattern *p, const double *v, int k,
     for (int I = lo; I < hi; I++) {
         double s[SP_SPMV_MULTI][8] = {{0}};
         for (int q = p->rp[I]; q < p->rp[I + 1]; q++) {
-            const double *blk = v + (size_t)q * bs * bs;
+            double b[64];
+            const double *blk = b;
+            if (p->slot)
+                block_at(p, v, q, p->ci[q] < I, bs, b);
+            else
+                blk = v + (size_t)q * bs * bs;
             size_t c = (size_t)p->ci[q] * bs;
             for (int j = 0; j < k; j++)
                 for (int i = 0; i < bs; i++)
@@ -371,5 +454,17 @@ void sp_pattern_spmv_multi(const sp_pattern *p, const double *values, int k,
 
 void sp_pattern_spmv(const sp_pattern *p, const double *values, const double *x, double *y)
 {
-    sp_bsr_spmv(p->nv, p->rp, p->ci, values, p->bs, p->bs, x, y, 0);
+    if (!p->slot) {
+        sp_bsr_spmv(p->nv, p->rp, p->ci, values, p->bs, p->bs, x, y, 0);
+        return;
+    }
+    int nr = p->nv, nchunk = (nr + SP_SPMV_ROWS - 1) / SP_SPMV_ROWS;
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (p->n >= SP_PAR_MIN))
+    for (int c = 0; c < nchunk; c++) {
+        int lo = c * SP_SPMV_ROWS, hi = lo + SP_SPMV_ROWS < nr ? lo + SP_SPMV_ROWS : nr;
+        if (p->bs == 3)
+            spmv_sym_rows(p, values, x, y, lo, hi, 3);
+        else
+            spmv_sym_rows(p, values, x, y, lo, hi, p->bs);
+    }
 }

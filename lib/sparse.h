@@ -1,9 +1,10 @@
 /*
  * sparse.h: symbolic assembly. The sparsity pattern of a vertex-block
- * matrix (block size bs: 3 for elasticity, 1 for diffusion) in full block
- * compressed-row form (BSR: every nonzero bs x bs block stored, both
+ * matrix (block size bs: 3 for elasticity, 1 for diffusion) in block
+ * compressed-row form (BSR: every nonzero bs x bs block's place, both
  * triangles, row-major within the block, block columns sorted in each
- * row), the element -> block scatter map, and a colouring of chunks of
+ * row; the values of every block, or in symmetric storage of those on and
+ * above the diagonal only), the element -> block scatter map, and a colouring of chunks of
  * consecutive elements (no two chunks of one colour share a vertex) so
  * that assembly can run in parallel, keep the mesh order's locality, and
  * still add every entry's contributions in the same order.
@@ -26,6 +27,14 @@ typedef struct sp_pattern {
     int *dpos;      /* nv: index of the diagonal block of each row */
     uint16_t *offs; /* ne * npe * npe: block (conn[a], conn[b]) of element e
                        is block rp[conn[a]] + offs[(e npe + a) npe + b] */
+    /* symmetric storage (sp_pattern_symmetric): values are kept for the
+     * blocks on and above the diagonal only, nslots of them, row by row;
+     * block q's values are values[slot[q] bs bs ...], read transposed where
+     * q is below the diagonal (ci[q] < its row), which for a matrix
+     * assembled symmetric to the bit (elasticity's) is the same numbers.
+     * Without it slot is NULL and block q is slot q. */
+    int *slot;
+    int nslots;
     /* elements in chunks of SP_CHUNK_ELEMS consecutive ones, the chunks
      * coloured so that no two of a colour share a vertex: chunks of one
      * colour may be assembled concurrently, each in element order */
@@ -56,8 +65,18 @@ typedef int (*sp_element_fn)(void *ud, int e);
 int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud);
 
 int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *p);
+/* Keep only the blocks on and above the diagonal (about 45% of the
+ * values' memory less); every function here then reads and adds through
+ * the slots. SPROUT_ENOMEM (p unchanged) when out of memory. */
+int sp_pattern_symmetric(sprout_ctx *ctx, sp_pattern *p);
+/* where block q's values are (in blocks of bs bs), and whether they are
+ * read transposed (q below the diagonal of symmetric storage) */
+static inline size_t sp_pattern_slot(const sp_pattern *p, int q)
+{
+    return p->slot ? (size_t)p->slot[q] : (size_t)q;
+}
 void sp_pattern_free(sp_pattern *p);
-/* number of doubles of a values array: nnzb * bs * bs */
+/* number of doubles of a values array: nslots (symmetric) or nnzb, times bs bs */
 size_t sp_pattern_nvalues(const sp_pattern *p);
 /* values += the element matrix Ke (nd x nd row-major, nd = npe*bs, local
  * dof a*bs+i) of element e, whose vertices are verts (npe); rows/columns
