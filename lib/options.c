@@ -89,9 +89,13 @@ static const opt_def OPTS[SP_OPT_COUNT] = {
                         "n > 0: min(n, OpenMP's count)"},
     [SP_OPT_ELEMENT_OUTPUTS] = {"element_outputs", "all", "all|none", 0, 0, 0,
                                 "per-element outputs a step keeps (growth tensors, residual "
-                                "strain rate, vorticity, polarity): all, or none (their 288 "
-                                "bytes per tetrahedron saved; displacement rate and residual "
+                                "strain rate, vorticity, polarity): all, or none (their 108 "
+                                "bytes per element saved; displacement rate and residual "
                                 "strain are always kept)"},
+    [SP_OPT_MATRIX_STORAGE] = {"matrix_storage", "full", "full|symmetric", 0, 0, 0,
+                               "the elastic matrix's values: full (every block), or symmetric "
+                               "(the blocks on and above the diagonal: about 450 bytes per "
+                               "vertex less, its products slower; solver=petsc keeps full)"},
 };
 
 int sp_use_amg(const sprout_ctx *ctx, const sprout_mesh *m)

@@ -133,8 +133,10 @@ int sp_linsys_setup(sprout_ctx *ctx, sp_linsys *ls, const sprout_mesh *m, int bs
 {
     *rebuilt = 0;
     /* the elastic matrix in symmetric storage (assembled symmetric to the
-     * bit), except for PETSc, which takes every block */
-    int sym = bs == 3 && SP_OPT(ctx, SP_OPT_SOLVER) != SP_SOLVER_PETSC;
+     * bit) if asked for (option matrix_storage), except for PETSc, which
+     * takes every block */
+    int sym = bs == 3 && SP_OPT(ctx, SP_OPT_MATRIX_STORAGE) == SP_MATRIX_SYMMETRIC &&
+              SP_OPT(ctx, SP_OPT_SOLVER) != SP_SOLVER_PETSC;
     if (!ls->vals || ls->mesh_serial != m->serial || ls->topo_version != m->topo_version ||
         ls->bs != bs || (ls->pat.slot != NULL) != sym) {
         drop_symbolic(ls);

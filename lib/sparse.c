@@ -396,16 +396,24 @@ SP_INLINE void block_at(const sp_pattern *p, const double *v, int q, int t, int 
 SP_INLINE void spmv_sym_rows(const sp_pattern *p, const double *v, const double *x, double *y,
                              int lo, int hi, int bs)
 {
+    const int bb = bs * bs;
     for (int I = lo; I < hi; I++) {
         double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-        for (int q = p->rp[I]; q < p->rp[I + 1]; q++) {
-            int J = p->ci[q];
-            const double *xj = x + (size_t)J * bs;
-            double b[64];
-            block_at(p, v, q, J < I, bs, b);
+        int d = upper_start(p, I), end = p->rp[I + 1];
+        /* below the diagonal: each block transposed, from its slot */
+        for (int q = p->rp[I]; q < d; q++) {
+            const double *blk = v + (size_t)p->slot[q] * bb, *xj = x + (size_t)p->ci[q] * bs;
             for (int i = 0; i < bs; i++)
                 for (int k = 0; k < bs; k++)
-                    s[i] += b[i * bs + k] * xj[k];
+                    s[i] += blk[k * bs + i] * xj[k];
+        }
+        /* on and above it: the row's own slots, consecutive */
+        const double *blk = d < end ? v + (size_t)p->slot[d] * bb : v;
+        for (int q = d; q < end; q++, blk += bb) {
+            const double *xj = x + (size_t)p->ci[q] * bs;
+            for (int i = 0; i < bs; i++)
+                for (int k = 0; k < bs; k++)
+                    s[i] += blk[i * bs + k] * xj[k];
         }
         for (int i = 0; i < bs; i++)
             y[(size_t)I * bs + i] = s[i];
