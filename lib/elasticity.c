@@ -404,7 +404,8 @@ static void add_free_tet(const assembly *as, int e, const sp_elem_eval *ev, doub
     lame(E, as->nu, &lam, &mu);
     target_stress(t, lam, mu, sig);
     const double(*dN)[3] = ev->dN[0];
-    const uint16_t *offs = &as->pat->offs[16 * (size_t)e];
+    int offs[16];
+    sp_pattern_offsets(as->pat, e, offs);
     const int *c = &as->m->conn[4 * (size_t)e];
     size_t row[4];
     for (int a = 0; a < 4; a++)

@@ -25,6 +25,7 @@ void sp_pattern_free(sp_pattern *p)
     free(p->ci);
     free(p->dpos);
     free(p->offs);
+    free(p->offs8);
     free(p->slot);
     free(p->cptr);
     free(p->chunks);
@@ -200,8 +201,15 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
     }
     p->nnzb = (int)nnzb;
     p->ci = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *p->ci);
-    p->offs = malloc((size_t)(ne > 0 ? ne : 1) * npe * npe * sizeof *p->offs);
-    if (!p->ci || !p->offs)
+    int longest = 0;
+    for (int v = 0; v < nv; v++)
+        longest = cnt[v] > longest ? cnt[v] : longest;
+    size_t noffs = (size_t)(ne > 0 ? ne : 1) * npe * npe;
+    if (longest <= 256)
+        p->offs8 = malloc(noffs);
+    else
+        p->offs = malloc(noffs * sizeof *p->offs);
+    if (!p->ci || (!p->offs && !p->offs8))
         goto oom;
     for (int v = 0; v < nv; v++) {
         memcpy(p->ci + p->rp[v], nb + start[v], (size_t)cnt[v] * sizeof *p->ci);
@@ -216,7 +224,11 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
                 int vb = m->conn[npe * e + b];
                 int *hit = bsearch(&vb, row, (size_t)(p->rp[va + 1] - p->rp[va]), sizeof(int),
                                    cmp_int);
-                p->offs[((size_t)e * npe + a) * npe + b] = (uint16_t)(hit - row);
+                size_t k = ((size_t)e * npe + a) * npe + b;
+                if (p->offs8)
+                    p->offs8[k] = (uint8_t)(hit - row);
+                else
+                    p->offs[k] = (uint16_t)(hit - row);
             }
         }
     if (colour_chunks(m, p))
@@ -260,7 +272,8 @@ void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *
                     double *values, const unsigned char *skip)
 {
     int npe = p->npe, bs = p->bs, nd = npe * bs, bb = bs * bs;
-    const uint16_t *offs = &p->offs[(size_t)e * npe * npe];
+    int offs[8 * 8];
+    sp_pattern_offsets(p, e, offs);
     size_t row[8];
     for (int a = 0; a < npe; a++)
         row[a] = (size_t)p->rp[verts[a]];

@@ -27,6 +27,9 @@ typedef struct sp_pattern {
     int *dpos;      /* nv: index of the diagonal block of each row */
     uint16_t *offs; /* ne * npe * npe: block (conn[a], conn[b]) of element e
                        is block rp[conn[a]] + offs[(e npe + a) npe + b] */
+    uint8_t *offs8; /* or the same in a byte each, when no row has more than
+                       256 blocks (tetrahedra: ~15; 16 bytes per tetrahedron
+                       less); exactly one of offs and offs8 is set */
     /* symmetric storage (sp_pattern_symmetric): values are kept for the
      * blocks on and above the diagonal only, nslots of them, row by row;
      * block q's values are values[slot[q] bs bs ...], read transposed where
@@ -69,6 +72,17 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
  * values' memory less); every function here then reads and adds through
  * the slots. SPROUT_ENOMEM (p unchanged) when out of memory. */
 int sp_pattern_symmetric(sprout_ctx *ctx, sp_pattern *p);
+/* element e's npe * npe places of its blocks in their rows (offs/offs8) */
+static inline void sp_pattern_offsets(const sp_pattern *p, int e, int *o)
+{
+    size_t nn = (size_t)p->npe * p->npe, base = (size_t)e * nn;
+    if (p->offs8)
+        for (size_t k = 0; k < nn; k++)
+            o[k] = p->offs8[base + k];
+    else
+        for (size_t k = 0; k < nn; k++)
+            o[k] = p->offs[base + k];
+}
 /* where block q's values are (in blocks of bs bs), and whether they are
  * read transposed (q below the diagonal of symmetric storage) */
 static inline size_t sp_pattern_slot(const sp_pattern *p, int q)
