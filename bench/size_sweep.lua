@@ -9,7 +9,8 @@
 -- of the process (MiB) after the mesh, after the first step, after the
 -- steps and at the end (after the .vtu).
 -- SWEEP_OUTPUTS=none (the environment) runs with option element_outputs =
--- none: the steps keep no per-element outputs.
+-- none: the steps keep no per-element outputs; SWEEP_MATRIX=symmetric with
+-- option matrix_storage = symmetric.
 -- usage: build/sprout script bench/size_sweep.lua RESOLUTION [STEPS [VTU_DIR]]
 local res = tonumber(arg and arg[1]) or 10
 local steps = tonumber(arg and arg[2]) or 4
@@ -35,7 +36,9 @@ local function median(t)
 end
 
 local outputs = os.getenv("SWEEP_OUTPUTS") or "all"
-sprout.options { dt = 0.1, poisson = 0, preconditioner = "amg", element_outputs = outputs }
+local storage = os.getenv("SWEEP_MATRIX") or "full"
+sprout.options { dt = 0.1, poisson = 0, preconditioner = "amg", element_outputs = outputs,
+                 matrix_storage = storage }
 local t0 = sprout.clock()
 local m = sprout.sphere { radius = 1, resolution = res }
 local t_mesh = sprout.clock() - t0
@@ -63,7 +66,7 @@ if vtudir then
   os.remove(f)
 end
 local out = {
-  string.format("resolution %d", res), string.format("outputs %s", outputs),
+  string.format("resolution %d", res), string.format("outputs %s", outputs), string.format("matrix %s", storage),
   string.format("vertices %d", m:nvertices()),
   string.format("elements %d", m:nelements()), string.format("steps %d", steps),
   string.format("threads %d", st.threads), string.format("mesh_s %.3f", t_mesh),

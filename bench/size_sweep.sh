@@ -8,7 +8,9 @@
 #   OUTDIR/size_sweep.csv and OUTDIR/size_sweep_time.svg, size_sweep_memory.svg;
 #   then the same sizes again with option element_outputs = none (the steps
 #   keep no per-element outputs) into OUTDIR/size_sweep_none.txt, whose peak
-#   memory the memory chart shows beside the first (SWEEP_NONE=0: not run)
+#   memory the memory chart shows beside the first (SWEEP_NONE=0: not run);
+#   then again with option matrix_storage = symmetric into
+#   OUTDIR/size_sweep_symmetric.txt (SWEEP_SYMMETRIC=0: not run)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 B=${1:-build}
@@ -35,4 +37,13 @@ if [ "${SWEEP_NONE:-1}" != 0 ]; then
   done
   NONE="$OUT/size_sweep_none.txt"
 fi
-"$B/sprout" script bench/size_sweep_chart.lua "$OUT/size_sweep.txt" "$OUT" $NONE
+SYM=
+if [ "${SWEEP_SYMMETRIC:-1}" != 0 ]; then
+  : > "$OUT/size_sweep_symmetric.txt"
+  for r in $RES; do
+    SWEEP_MATRIX=symmetric "$B/sprout" script bench/size_sweep.lua "$r" "${SWEEP_STEPS:-4}" "$OUT" |
+      tee -a "$OUT/size_sweep_symmetric.txt"
+  done
+  SYM="$OUT/size_sweep_symmetric.txt"
+fi
+"$B/sprout" script bench/size_sweep_chart.lua "$OUT/size_sweep.txt" "$OUT" "$NONE" $SYM

@@ -1,11 +1,14 @@
 -- bench/size_sweep_chart.lua: the table and charts of the size sweep from
 -- the lines bench/size_sweep.lua printed (bench/size_sweep.sh runs both).
 -- A third argument, the same sweep with element_outputs = none, adds its
--- peak memory to the memory chart and a column to the table.
--- usage: build/sprout script bench/size_sweep_chart.lua SWEEP.txt OUTDIR [SWEEP_NONE.txt]
+-- peak memory to the memory chart and a column to the table; a fourth, the
+-- sweep with matrix_storage = symmetric, its stale step to the time chart
+-- and its peak memory to the memory chart, and two columns.
+-- usage: build/sprout script bench/size_sweep_chart.lua SWEEP.txt OUTDIR [SWEEP_NONE.txt [SWEEP_SYMMETRIC.txt]]
 local src = os.getenv("SPROUT_SOURCE_DIR") or "."
 local svg = dofile(src .. "/bench/svg.lua")
-local inp, out, inp_none = arg[1], arg[2] or (src .. "/bench/results"), arg[3]
+local inp, out, inp_none, inp_sym = arg[1], arg[2] or (src .. "/bench/results"), arg[3], arg[4]
+if inp_none == "" then inp_none = nil end
 local function read(path)
   local rows = {}
   for line in io.lines(path) do
@@ -20,8 +23,10 @@ end
 local rows = read(inp)
 local none = {}
 if inp_none then for _, r in ipairs(read(inp_none)) do none[r.vertices] = r end end
+local sym = {}
+if inp_sym then for _, r in ipairs(read(inp_sym)) do sym[r.vertices] = r end end
 local csv = assert(io.open(out .. "/size_sweep.csv", "w"))
-csv:write("resolution,vertices,elements,threads,first_step_s,first_setup_s,stale_step_s,assembly_s,solve_s,iterations,solver_mib,vtu_s,peak_rss_mib,peak_rss_none_mib\n")
+csv:write("resolution,vertices,elements,threads,first_step_s,first_setup_s,stale_step_s,assembly_s,solve_s,iterations,solver_mib,vtu_s,peak_rss_mib,peak_rss_none_mib,stale_step_symmetric_s,peak_rss_symmetric_mib\n")
 -- the median CG iterations of the stale steps (all but the first)
 local function stale_its(r)
   local t = {}
@@ -31,20 +36,22 @@ local function stale_its(r)
   return #t > 0 and t[(#t + 1) // 2] or 0
 end
 for _, r in ipairs(rows) do r.stale_its = stale_its(r); r.per_it = r.stale_its > 0 and r.solve_s / r.stale_its or 0 end
-print(string.format("| vertices | tetrahedra | first step | stale step (median) | assembly | solve | CG its (median) | solve per it | s per 10^6 vertices | peak RSS | bytes per vertex | peak RSS, element_outputs = none | bytes per vertex |"))
-print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+print(string.format("| vertices | tetrahedra | first step | stale step (median) | assembly | solve | CG its (median) | solve per it | s per 10^6 vertices | peak RSS | bytes per vertex | peak RSS, element_outputs = none | bytes per vertex | stale step, matrix_storage = symmetric | peak RSS, symmetric |"))
+print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 for _, r in ipairs(rows) do
-  local n = none[r.vertices]
-  csv:write(string.format("%d,%d,%d,%d,%.3f,%.3f,%.4f,%.4f,%.4f,%s,%.1f,%.3f,%.1f,%s\n", r.resolution, r.vertices,
+  local n, y = none[r.vertices], sym[r.vertices]
+  csv:write(string.format("%d,%d,%d,%d,%.3f,%.3f,%.4f,%.4f,%.4f,%s,%.1f,%.3f,%.1f,%s,%s,%s\n", r.resolution, r.vertices,
     r.elements, r.threads, r.first_s, r.first_setup_s, r.total_s, r.assembly_s, r.solve_s,
     '"' .. r.iterations .. '"', r.solver_mib, r.vtu_s, r.rss_steps_mib,
-    n and string.format("%.1f", n.rss_steps_mib) or ""))
-  print(string.format("| %d | %d | %.2f s | %.3f s | %.3f s | %.3f s | %d | %.4f s | %.2f s | %.0f MiB | %.0f | %s | %s |", r.vertices,
+    n and string.format("%.1f", n.rss_steps_mib) or "", y and string.format("%.4f", y.total_s) or "",
+    y and string.format("%.1f", y.rss_steps_mib) or ""))
+  print(string.format("| %d | %d | %.2f s | %.3f s | %.3f s | %.3f s | %d | %.4f s | %.2f s | %.0f MiB | %.0f | %s | %s | %s | %s |", r.vertices,
     r.elements, r.first_s, r.total_s, r.assembly_s, r.solve_s, r.stale_its, r.per_it,
     r.total_s / r.vertices * 1e6, r.rss_steps_mib,
     r.rss_steps_mib * 1048576 / r.vertices,
     n and string.format("%.0f MiB", n.rss_steps_mib) or "",
-    n and string.format("%.0f", n.rss_steps_mib * 1048576 / r.vertices) or ""))
+    n and string.format("%.0f", n.rss_steps_mib * 1048576 / r.vertices) or "",
+    y and string.format("%.3f s", y.total_s) or "", y and string.format("%.0f MiB", y.rss_steps_mib) or ""))
 end
 csv:close()
 -- the ideal linear lines through the largest size
@@ -61,9 +68,17 @@ end
 local s_ideal = ideal("total_s"); local f_ideal = ideal("first_s")
 svg.chart { path = out .. "/size_sweep_time.svg", title = "fig06b sphere: seconds per step against vertices",
   xlabel = "vertices", ylabel = "seconds",
-  series = { series("first_s", "first step (AMG setup)"), series("total_s", "stale-AMG step (median)"),
-    { name = "linear (first)", points = f_ideal, dashed = true },
-    { name = "linear (stale)", points = s_ideal, dashed = true } } }
+  series = (function()
+    local t = { series("first_s", "first step (AMG setup)"), series("total_s", "stale-AMG step (median)"),
+      { name = "linear (first)", points = f_ideal, dashed = true },
+      { name = "linear (stale)", points = s_ideal, dashed = true } }
+    if inp_sym then
+      local pts = {}
+      for _, r in ipairs(rows) do if sym[r.vertices] then pts[#pts + 1] = { r.vertices, sym[r.vertices].total_s } end end
+      table.insert(t, 3, { name = "stale step, symmetric storage", points = pts })
+    end
+    return t
+  end)() }
 local m_ideal = ideal("rss_steps_mib")
 svg.chart { path = out .. "/size_sweep_memory.svg", title = "fig06b sphere: peak resident memory against vertices",
   xlabel = "vertices", ylabel = "MiB",
@@ -74,6 +89,13 @@ svg.chart { path = out .. "/size_sweep_memory.svg", title = "fig06b sphere: peak
       local pts = {}
       for _, r in ipairs(rows) do if none[r.vertices] then pts[#pts + 1] = { r.vertices, none[r.vertices].rss_steps_mib } end end
       table.insert(t, 2, { name = "peak RSS, outputs none", points = pts })
+    end
+    if inp_sym then
+      local pts = {}
+      for _, r in ipairs(rows) do if sym[r.vertices] then pts[#pts + 1] = { r.vertices, sym[r.vertices].rss_steps_mib } end end
+      table.insert(t, 2, { name = "peak RSS, symmetric storage", points = pts })
+    end
+    if inp_none or inp_sym then
       t[#t + 1] = { name = "4 GiB", points = { { rows[1].vertices, 4096 }, { big.vertices, 4096 } }, dashed = true }
     end
     return t
