@@ -65,7 +65,21 @@ for _, c in ipairs(cases) do
   -- the values: (nnzb + nv) / 2 of nnzb blocks, plus a slot per block
   check(mb < ma, name .. ": symmetric storage did not make the solver smaller")
 end
-sprout.options { matrix_storage = "full", retention = 0, solver = "stale", preconditioner = "auto" }
+-- symmetric storage's products give the same bits on one thread as on two
+-- (a mesh large enough for the parallel loops)
+local big = function() return sprout.sphere { radius = 1, resolution = 9 } end
+local t1 = run(big, "symmetric", { solver = "stale", preconditioner = "amg", threads = 1 }, 2)
+local t2 = run(big, "symmetric", { solver = "stale", preconditioner = "amg", threads = 2 }, 2)
+local same = true
+for i = 1, t1:nvertices() do
+  local p, q = { t1:position(i) }, { t2:position(i) }
+  same = same and p[1] == q[1] and p[2] == q[2] and p[3] == q[3]
+end
+print(string.format("symmetric storage, %d vertices: one thread and two give %s positions",
+  t1:nvertices(), same and "the same" or "DIFFERENT"))
+check(same, "symmetric storage: one thread and two differ")
+sprout.options { matrix_storage = "full", retention = 0, solver = "stale", preconditioner = "auto",
+                 threads = 0 }
 local ok, err = pcall(sprout.options, { matrix_storage = "upper" })
 check(not ok and tostring(err):find("full|symmetric", 1, true), "bad value not refused: " .. tostring(err))
 if failures > 0 then error(failures .. " check(s) failed") end
