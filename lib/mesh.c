@@ -932,21 +932,24 @@ static const double *resid_full(sprout_mesh *m)
     return m->resid_full = v;
 }
 
+_Static_assert(SPROUT_OUT_SPECIFIED_GROWTH == 0 && SPROUT_OUT_POLARITY2 + 1 == SP_NOUT_EL,
+               "m->out is indexed by the outputs from specified growth to polarity2");
+/* one of the outputs kept per element as floats (m->out) */
+static int kept_output(enum sprout_output which)
+{
+    return (int)which >= SPROUT_OUT_SPECIFIED_GROWTH && (int)which < SP_NOUT_EL;
+}
+
 const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which)
 {
     if (!m)
         return NULL;
-    switch (which) {
-    case SPROUT_OUT_SPECIFIED_GROWTH:
-    case SPROUT_OUT_RESULTANT_GROWTH:
-    case SPROUT_OUT_RESIDUAL_RATE:
-    case SPROUT_OUT_VORTICITY:
-    case SPROUT_OUT_POLARITY:
-    case SPROUT_OUT_POLARITY2: break;
-    case SPROUT_OUT_RESIDUAL_STRAIN: return resid_full((sprout_mesh *)m);
-    case SPROUT_OUT_DISPLACEMENT_RATE: return m->out_u;
-    default: return NULL;
-    }
+    if (which == SPROUT_OUT_RESIDUAL_STRAIN)
+        return resid_full((sprout_mesh *)m);
+    if (which == SPROUT_OUT_DISPLACEMENT_RATE)
+        return m->out_u;
+    if (!kept_output(which))
+        return NULL;
     int k = (int)which, nc = sp_out_nc(k), w = sp_out_width(k);
     const float *src = m->out[k];
     if (!src || m->out_full[k])
@@ -970,20 +973,13 @@ int sprout_mesh_output_element(const sprout_mesh *m, enum sprout_output which, i
     if (!m || !out || e < 0 || e >= m->ne)
         return SPROUT_EMISUSE;
     int nq = sp_element_nqp(m->type);
-    switch (which) {
-    case SPROUT_OUT_RESIDUAL_STRAIN:
+    if (which == SPROUT_OUT_RESIDUAL_STRAIN) {
         for (int q = 0; q < nq; q++)
             sp_sym6_unpack(&m->resid[SP_RESID_N * ((size_t)nq * e + q)], &out[9 * q]);
         return SPROUT_OK;
-    case SPROUT_OUT_DISPLACEMENT_RATE: return SPROUT_EMISUSE; /* per vertex */
-    case SPROUT_OUT_SPECIFIED_GROWTH:
-    case SPROUT_OUT_RESULTANT_GROWTH:
-    case SPROUT_OUT_RESIDUAL_RATE:
-    case SPROUT_OUT_VORTICITY:
-    case SPROUT_OUT_POLARITY:
-    case SPROUT_OUT_POLARITY2: break;
-    default: return SPROUT_EMISUSE;
     }
+    if (!kept_output(which)) /* also the per-vertex displacement rate */
+        return SPROUT_EMISUSE;
     const float *src = m->out[which];
     if (!src)
         return SPROUT_EINVAL;

@@ -168,38 +168,91 @@ static size_t b64_all(const unsigned char *in, size_t n, char *out)
     return 4 * ng;
 }
 
-/* Where a binary array's bytes come from: bytes [off, off + len) of the
- * data into dst. A plain array (copy), zeros (v NULL), or an element
- * output kept as floats, given out as 9 or 3 floats per element. */
+/* Where a binary array's bytes come from: a plain array (copied), zeros
+ * (v NULL), or items made one by one as they are written, so that no copy
+ * of the array is held: an element output kept as floats, given out as 9
+ * or 3 floats per element; a cell's connectivity, offset or type; an
+ * element's volume or quality. */
+enum { SRC_COPY, SRC_OUTPUT, SRC_CONN, SRC_OFFSET, SRC_TYPE, SRC_VOLUME, SRC_QUALITY };
 typedef struct byte_src {
-    const void *v;
-    int out;          /* -1: copy v's bytes; else the sp_out index of the floats in v */
+    int kind;
+    const void *v;            /* SRC_COPY: the bytes (NULL: zeros); SRC_OUTPUT: the floats */
+    int out;                  /* SRC_OUTPUT: its sp_out index */
+    const sprout_mesh *m;     /* the made items' mesh */
 } byte_src;
 
-static void src_bytes(const byte_src *s, size_t off, size_t len, unsigned char *dst)
+static void cell_order(const sprout_mesh *m, size_t e, int order[6]);
+static double made_value(const sprout_mesh *m, int kind, size_t e);
+
+static size_t item_size(const byte_src *s)
 {
-    if (!s->v) {
-        memset(dst, 0, len);
-        return;
+    switch (s->kind) {
+    case SRC_OUTPUT: return (size_t)sp_out_nc(s->out) * sizeof(float);
+    case SRC_CONN: return (size_t)s->m->type * sizeof(int64_t);
+    case SRC_TYPE: return 1;
+    default: return 8; /* an Int64 offset, a Float64 volume or quality */
     }
-    if (s->out < 0) {
-        memcpy(dst, (const unsigned char *)s->v + off, len);
-        return;
-    }
-    const float *v = s->v;
-    size_t w = (size_t)sp_out_width(s->out), nc = (size_t)sp_out_nc(s->out);
-    size_t per = nc * sizeof(float);
-    while (len > 0) {
-        size_t e = off / per, in = off % per, n = per - in < len ? per - in : len;
+}
+
+/* item e into dst (item_size bytes) */
+static void make_item(const byte_src *s, size_t e, unsigned char *dst)
+{
+    const sprout_mesh *m = s->m;
+    if (s->kind == SRC_OUTPUT) {
         double d[9];
         float x[9];
-        sp_out_unpack(s->out, &v[w * e], d);
-        for (size_t c = 0; c < nc; c++)
+        int nc = sp_out_nc(s->out);
+        sp_out_unpack(s->out, &((const float *)s->v)[(size_t)sp_out_width(s->out) * e], d);
+        for (int c = 0; c < nc; c++)
             x[c] = (float)d[c];
-        memcpy(dst, (const unsigned char *)x + in, n);
-        dst += n;
-        off += n;
-        len -= n;
+        memcpy(dst, x, (size_t)nc * sizeof *x);
+    } else if (s->kind == SRC_CONN) {
+        int order[6], npe = m->type;
+        int64_t c[6];
+        cell_order(m, e, order);
+        for (int k = 0; k < npe; k++)
+            c[k] = m->conn[e * (size_t)npe + (size_t)order[k]];
+        memcpy(dst, c, (size_t)npe * sizeof *c);
+    } else if (s->kind == SRC_OFFSET) {
+        int64_t o = (int64_t)((e + 1) * (size_t)m->type);
+        memcpy(dst, &o, sizeof o);
+    } else if (s->kind == SRC_TYPE) {
+        dst[0] = m->type == SPROUT_P6 ? VTK_WEDGE : VTK_TETRA;
+    } else {
+        double v = made_value(m, s->kind, e);
+        memcpy(dst, &v, sizeof v);
+    }
+}
+
+/* bytes [off, off + len) of the data into dst: the whole items in
+ * parallel, a piece's partial first and last items through a buffer */
+static void src_bytes(const byte_src *s, size_t off, size_t len, unsigned char *dst)
+{
+    if (s->kind == SRC_COPY) {
+        if (s->v)
+            memcpy(dst, (const unsigned char *)s->v + off, len);
+        else
+            memset(dst, 0, len);
+        return;
+    }
+    size_t isz = item_size(s), end = off + len;
+    size_t e0 = (off + isz - 1) / isz, e1 = end / isz; /* whole items [e0, e1) */
+    unsigned char tmp[64];
+    if (e0 > e1) { /* inside one item */
+        make_item(s, off / isz, tmp);
+        memcpy(dst, tmp + off % isz, len);
+        return;
+    }
+    if (off % isz) {
+        make_item(s, off / isz, tmp);
+        memcpy(dst, tmp + off % isz, e0 * isz - off);
+    }
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (e1 - e0 >= SP_PAR_MIN))
+    for (size_t e = e0; e < e1; e++)
+        make_item(s, e, dst + (e * isz - off));
+    if (end % isz && e1 * isz < end) {
+        make_item(s, e1, tmp);
+        memcpy(dst + (e1 * isz - off), tmp, end - e1 * isz);
     }
 }
 
@@ -249,7 +302,7 @@ static void put_binary_src(FILE *f, const byte_src *src, size_t nbytes)
 
 static void put_binary(FILE *f, const void *data, size_t nbytes)
 {
-    byte_src s = {data, -1};
+    byte_src s = {SRC_COPY, data, 0, NULL};
     put_binary_src(f, &s, nbytes);
 }
 
@@ -285,7 +338,7 @@ static void put_output(FILE *f, int binary, const char *name, int k, size_t n, c
     fprintf(f, "        <DataArray type=\"Float32\" Name=\"%s\" NumberOfComponents=\"%d\" "
                "format=\"%s\">\n", name, nc, binary ? "binary" : "ascii");
     if (binary) {
-        byte_src src = {v, k};
+        byte_src src = {v ? SRC_OUTPUT : SRC_COPY, v, k, NULL};
         put_binary_src(f, &src, n * (size_t)nc * sizeof(float));
         fputs("        </DataArray>\n", f);
         return;
@@ -304,44 +357,48 @@ static void put_output(FILE *f, int binary, const char *name, int k, size_t n, c
 
 /* ------------------------------------------------------------------ .vtu */
 
-static void cell_order(const sprout_mesh *m, size_t e, int order[6]);
 
 static int write_cells_binary(FILE *f, const sprout_mesh *m)
 {
     const size_t ne = (size_t)m->ne;
     const int npe = m->type;
-    int64_t *conn = malloc(ne * (size_t)npe * sizeof *conn);
-    int64_t *offs = malloc(ne * sizeof *offs);
-    unsigned char *types = malloc(ne ? ne : 1);
-    if (!conn || !offs || !types) {
-        free(conn);
-        free(offs);
-        free(types);
-        return SPROUT_ENOMEM;
-    }
-    for (size_t e = 0; e < ne; e++) {
-        int order[6];
-        cell_order(m, e, order);
-        for (int k = 0; k < npe; k++)
-            conn[e * (size_t)npe + (size_t)k] = m->conn[e * (size_t)npe + (size_t)order[k]];
-        offs[e] = (int64_t)((e + 1) * (size_t)npe);
-        types[e] = npe == SPROUT_P6 ? VTK_WEDGE : VTK_TETRA;
-    }
+    /* made cell by cell as they are written: no copy of the connectivity */
+    byte_src conn = {SRC_CONN, NULL, 0, m}, offs = {SRC_OFFSET, NULL, 0, m},
+             types = {SRC_TYPE, NULL, 0, m};
     fputs("        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"binary\">\n", f);
-    put_binary(f, conn, ne * (size_t)npe * sizeof *conn);
+    put_binary_src(f, &conn, ne * (size_t)npe * sizeof(int64_t));
     fputs("        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"binary\">\n", f);
-    put_binary(f, offs, ne * sizeof *offs);
+    put_binary_src(f, &offs, ne * sizeof(int64_t));
     fputs("        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"binary\">\n", f);
-    put_binary(f, types, ne);
+    put_binary_src(f, &types, ne);
     fputs("        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
-    free(conn);
-    free(offs);
-    free(types);
     return SPROUT_OK;
 }
 
-static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m, const double *vol,
-                          const double *qual)
+/* The elements' volumes or qualities (kind SRC_VOLUME or SRC_QUALITY), a
+ * Float64 array made element by element as it is written */
+static double made_value(const sprout_mesh *m, int kind, size_t e)
+{
+    return kind == SRC_VOLUME ? sprout_mesh_element_volume(m, (int)e)
+                              : sprout_mesh_element_quality(m, (int)e);
+}
+
+static void put_made(FILE *f, int binary, const char *name, int kind, const sprout_mesh *m)
+{
+    size_t ne = (size_t)m->ne;
+    fprintf(f, "        <DataArray type=\"Float64\" Name=\"%s\" NumberOfComponents=\"1\" "
+               "format=\"%s\">\n", name, binary ? "binary" : "ascii");
+    if (binary) {
+        byte_src src = {kind, NULL, 0, m};
+        put_binary_src(f, &src, ne * sizeof(double));
+    } else {
+        for (size_t e = 0; e < ne; e++)
+            fprintf(f, "          %.17g\n", made_value(m, kind, e));
+    }
+    fputs("        </DataArray>\n", f);
+}
+
+static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m)
 {
     const size_t nv = (size_t)m->nv, ne = (size_t)m->ne;
     const int npe = m->type;
@@ -380,8 +437,8 @@ static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m, const doubl
     for (int k = 0; k < SP_NOUT_EL; k++)
         if (m->out[k] || !m->outputs_dropped)
             put_output(f, binary, sp_out_name(k), k, ne, m->out[k]);
-    put_doubles(f, binary, "volume", 1, ne, vol);
-    put_doubles(f, binary, "quality", 1, ne, qual);
+    put_made(f, binary, "volume", SRC_VOLUME, m);
+    put_made(f, binary, "quality", SRC_QUALITY, m);
     fputs("      </CellData>\n", f);
 
     fputs("      <Points>\n", f);
@@ -447,38 +504,25 @@ static void cell_order(const sprout_mesh *m, size_t e, int order[6])
     }
 }
 
-/* The first of n*nc values that is not finite, as a tuple index, or n. */
-static size_t first_nonfinite(const double *v, size_t n, int nc)
-{
-    size_t bad = n;
-    if (!v)
-        return n;
-    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (n >= SP_PAR_MIN))
-    for (size_t i = 0; i < n; i++)
-        for (int k = 0; k < nc; k++)
-            if (!isfinite(v[i * (size_t)nc + (size_t)k]) && i < bad)
-                bad = i;
+/* The first of n*nc values that is not finite, as a tuple index, or n
+ * (doubles, or the element outputs' floats). */
+#define SP_FIRST_NONFINITE_BODY                                                                    \
+    size_t bad = n;                                                                                \
+    if (!v)                                                                                        \
+        return n;                                                                                  \
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (n >= SP_PAR_MIN)) \
+    for (size_t i = 0; i < n; i++)                                                                 \
+        for (int k = 0; k < nc; k++)                                                               \
+            if (!isfinite(v[i * (size_t)nc + (size_t)k]) && i < bad)                               \
+                bad = i;                                                                           \
     return bad;
-}
-
-static size_t first_nonfinite_float(const float *v, size_t n, int nc)
-{
-    size_t bad = n;
-    if (!v)
-        return n;
-    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (n >= SP_PAR_MIN))
-    for (size_t i = 0; i < n; i++)
-        for (int k = 0; k < nc; k++)
-            if (!isfinite(v[i * (size_t)nc + (size_t)k]) && i < bad)
-                bad = i;
-    return bad;
-}
+static size_t first_nonfinite(const double *v, size_t n, int nc) { SP_FIRST_NONFINITE_BODY }
+static size_t first_nonfinite_float(const float *v, size_t n, int nc) { SP_FIRST_NONFINITE_BODY }
 
 /* Nothing non-finite is ever written: it would be a state no reader can
  * use and no step can continue from (e.g. a tissue grown past what double
  * precision holds). Names the array and the vertex or element. */
-static int check_finite(sprout_ctx *ctx, const sprout_mesh *m, const char *path,
-                        const double *vol, const double *qual)
+static int check_finite(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
 {
     const size_t nv = (size_t)m->nv, ne = (size_t)m->ne;
     struct {
@@ -489,8 +533,6 @@ static int check_finite(sprout_ctx *ctx, const sprout_mesh *m, const char *path,
     } arrays[] = {
         {"position", m->x, nv, 3, 1},
         {"displacement_rate", m->out_u, nv, 3, 1},
-        {"volume", vol, ne, 1, 0},
-        {"quality", qual, ne, 1, 0},
     };
     if (!isfinite(m->t))
         return sp_error(ctx, SPROUT_ENAN, "%s: not written: step %d: time t = %g is not finite",
@@ -510,6 +552,19 @@ static int check_finite(sprout_ctx *ctx, const sprout_mesh *m, const char *path,
                             "(growth beyond what single precision holds, 3.4e38?)",
                             path, m->step, sp_out_name(k), i);
     }
+    /* the volumes and qualities, made here and again as they are written */
+    for (int kind = SRC_VOLUME; kind <= SRC_QUALITY; kind++) {
+        size_t bad = ne;
+        SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (ne >= SP_PAR_MIN))
+        for (size_t e = 0; e < ne; e++)
+            if (!isfinite(made_value(m, kind, e)) && e < bad)
+                bad = e;
+        if (bad < ne)
+            return sp_error(ctx, SPROUT_ENAN,
+                            "%s: not written: step %d: %s of element %zu is not finite "
+                            "(coordinates or growth beyond what double precision holds?)",
+                            path, m->step, kind == SRC_VOLUME ? "volume" : "quality", bad);
+    }
     for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++) {
         size_t i = first_nonfinite(arrays[a].v, arrays[a].n, arrays[a].nc);
         if (i < arrays[a].n)
@@ -528,23 +583,13 @@ int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
     SP_CHECK_PTR(ctx, m);
     SP_CHECK_PTR(ctx, path);
     afile a;
-    size_t ne = (size_t)m->ne;
-    double *vol = malloc(2 * (ne > 0 ? ne : 1) * sizeof *vol), *qual = vol + ne;
-    if (!vol)
-        return sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
-    SP_PAR_FOR(ne)
-    for (size_t e = 0; e < ne; e++) {
-        vol[e] = sprout_mesh_element_volume(m, (int)e);
-        qual[e] = sprout_mesh_element_quality(m, (int)e);
-    }
-    int rc = check_finite(ctx, m, path, vol, qual);
+    int rc = check_finite(ctx, m, path);
     int binary = SP_OPT(ctx, SP_OPT_OUTPUT_FORMAT) == 0;
     if (rc == SPROUT_OK && (rc = afile_open(ctx, path, &a)) == SPROUT_OK) {
-        if ((rc = write_vtu_body(a.f, binary, m, vol, qual)) == SPROUT_ENOMEM)
+        if ((rc = write_vtu_body(a.f, binary, m)) == SPROUT_ENOMEM)
             sp_error(ctx, rc, "%s: out of memory", path);
         rc = afile_close(&a, rc);
     }
-    free(vol);
     return rc;
 }
 
