@@ -28,22 +28,21 @@ for r in $RES; do
   steps=${SWEEP_STEPS:-4}
   "$B/sprout" script bench/size_sweep.lua "$r" "$steps" "$OUT" | tee -a "$OUT/size_sweep.txt"
 done
-NONE=
-if [ "${SWEEP_NONE:-1}" != 0 ]; then
-  : > "$OUT/size_sweep_none.txt"
+# pass FILE VAR=VALUE: every size again with one variable of
+# bench/size_sweep.lua set, into OUTDIR/FILE
+pass() {
+  : > "$OUT/$1"
   for r in $RES; do
-    SWEEP_OUTPUTS=none "$B/sprout" script bench/size_sweep.lua "$r" "${SWEEP_STEPS:-4}" "$OUT" |
-      tee -a "$OUT/size_sweep_none.txt"
+    env "$2" "$B/sprout" script bench/size_sweep.lua "$r" "${SWEEP_STEPS:-4}" "$OUT" | tee -a "$OUT/$1"
   done
+}
+NONE= SYM=
+if [ "${SWEEP_NONE:-1}" != 0 ]; then
+  pass size_sweep_none.txt SWEEP_OUTPUTS=none
   NONE="$OUT/size_sweep_none.txt"
 fi
-SYM=
 if [ "${SWEEP_SYMMETRIC:-1}" != 0 ]; then
-  : > "$OUT/size_sweep_symmetric.txt"
-  for r in $RES; do
-    SWEEP_MATRIX=symmetric "$B/sprout" script bench/size_sweep.lua "$r" "${SWEEP_STEPS:-4}" "$OUT" |
-      tee -a "$OUT/size_sweep_symmetric.txt"
-  done
+  pass size_sweep_symmetric.txt SWEEP_MATRIX=symmetric
   SYM="$OUT/size_sweep_symmetric.txt"
 fi
 "$B/sprout" script bench/size_sweep_chart.lua "$OUT/size_sweep.txt" "$OUT" "$NONE" $SYM

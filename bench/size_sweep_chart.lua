@@ -65,6 +65,15 @@ local function series(key, lab)
   for _, r in ipairs(rows) do pts[#pts + 1] = { r.vertices, r[key] } end
   return { name = lab, points = pts }
 end
+-- a variant sweep's values of key at the sizes both sweeps ran
+local function variant_points(by_vertices, key)
+  local pts = {}
+  for _, r in ipairs(rows) do
+    local v = by_vertices[r.vertices]
+    if v then pts[#pts + 1] = { r.vertices, v[key] } end
+  end
+  return pts
+end
 local s_ideal = ideal("total_s"); local f_ideal = ideal("first_s")
 svg.chart { path = out .. "/size_sweep_time.svg", title = "fig06b sphere: seconds per step against vertices",
   xlabel = "vertices", ylabel = "seconds",
@@ -73,9 +82,7 @@ svg.chart { path = out .. "/size_sweep_time.svg", title = "fig06b sphere: second
       { name = "linear (first)", points = f_ideal, dashed = true },
       { name = "linear (stale)", points = s_ideal, dashed = true } }
     if inp_sym then
-      local pts = {}
-      for _, r in ipairs(rows) do if sym[r.vertices] then pts[#pts + 1] = { r.vertices, sym[r.vertices].total_s } end end
-      table.insert(t, 3, { name = "stale step, symmetric storage", points = pts })
+      table.insert(t, 3, { name = "stale step, symmetric storage", points = variant_points(sym, "total_s") })
     end
     return t
   end)() }
@@ -86,14 +93,10 @@ svg.chart { path = out .. "/size_sweep_memory.svg", title = "fig06b sphere: peak
     local t = { series("rss_steps_mib", "peak RSS"), series("solver_mib", "matrix + AMG hierarchy"),
       { name = "linear", points = m_ideal, dashed = true } }
     if inp_none then
-      local pts = {}
-      for _, r in ipairs(rows) do if none[r.vertices] then pts[#pts + 1] = { r.vertices, none[r.vertices].rss_steps_mib } end end
-      table.insert(t, 2, { name = "peak RSS, outputs none", points = pts })
+      table.insert(t, 2, { name = "peak RSS, outputs none", points = variant_points(none, "rss_steps_mib") })
     end
     if inp_sym then
-      local pts = {}
-      for _, r in ipairs(rows) do if sym[r.vertices] then pts[#pts + 1] = { r.vertices, sym[r.vertices].rss_steps_mib } end end
-      table.insert(t, 2, { name = "peak RSS, symmetric storage", points = pts })
+      table.insert(t, 2, { name = "peak RSS, symmetric storage", points = variant_points(sym, "rss_steps_mib") })
     end
     if inp_none or inp_sym then
       t[#t + 1] = { name = "4 GiB", points = { { rows[1].vertices, 4096 }, { big.vertices, 4096 } }, dashed = true }
