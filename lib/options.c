@@ -94,8 +94,9 @@ static const opt_def OPTS[SP_OPT_COUNT] = {
                                 "strain are always kept)"},
     [SP_OPT_MATRIX_STORAGE] = {"matrix_storage", "full", "full|symmetric", 0, 0, 0,
                                "the elastic matrix's values: full (every block), or symmetric "
-                               "(the blocks on and above the diagonal: about 450 bytes per "
-                               "vertex less, its products slower; solver=petsc keeps full)"},
+                               "(the blocks on and above the diagonal: about 430 bytes per "
+                               "vertex less, the same results, its products ~2.5x slower; "
+                               "solver=petsc keeps full)"},
 };
 
 int sp_use_amg(const sprout_ctx *ctx, const sprout_mesh *m)

@@ -403,9 +403,12 @@ SP_INLINE void block_at(const sp_pattern *p, const double *v, int q, int t, int 
 /* y = A x on rows [lo, hi) of a symmetric-storage pattern: each row's
  * blocks in column order as in the full form, those below the diagonal
  * read transposed from their slots: the same numbers added in the same
- * order, one row per thread at a time, so the same bits for any number of
- * threads (the compiler's rounding of the products may differ from the
- * full form's kernel: the two agree to round-off, not always to the bit) */
+ * order (the same bits as the full form's kernel here, build/spmv_bench
+ * checks it; only a compiler contracting the two loops' products
+ * differently could make them differ, by round-off), one row per thread
+ * at a time, so the same bits for any number of threads. The transposed
+ * blocks are read from across the matrix in the generators' vertex order,
+ * which makes the product ~2.5x the full form's time. */
 SP_INLINE void spmv_sym_rows(const sp_pattern *p, const double *v, const double *x, double *y,
                              int lo, int hi, int bs)
 {

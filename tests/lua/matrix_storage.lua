@@ -1,6 +1,8 @@
 -- Option matrix_storage = symmetric keeps the elastic matrix's blocks on
 -- and above the diagonal only: the same matrix, so runs agree with the full
--- storage's to round-off (its products may round differently), with the
+-- storage's (to the bit with this build's kernels; the check allows
+-- round-off, which a compiler contracting the products differently could
+-- bring), with the
 -- same CG iterations, on every solver path (stale Cholesky, AMG, direct),
 -- for tetrahedra and prisms, with pinned dofs, polarity and retained
 -- residual strain; and the solver's memory is smaller by about the share
