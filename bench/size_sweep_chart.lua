@@ -82,7 +82,7 @@ svg.chart { path = out .. "/size_sweep_time.svg", title = "fig06b sphere: second
       { name = "linear (first)", points = f_ideal, dashed = true },
       { name = "linear (stale)", points = s_ideal, dashed = true } }
     if inp_sym then
-      table.insert(t, 3, { name = "stale step, symmetric storage", points = variant_points(sym, "total_s") })
+      table.insert(t, 3, { name = "stale, symmetric", points = variant_points(sym, "total_s") })
     end
     return t
   end)() }
@@ -96,7 +96,7 @@ svg.chart { path = out .. "/size_sweep_memory.svg", title = "fig06b sphere: peak
       table.insert(t, 2, { name = "peak RSS, outputs none", points = variant_points(none, "rss_steps_mib") })
     end
     if inp_sym then
-      table.insert(t, 2, { name = "peak RSS, symmetric storage", points = variant_points(sym, "rss_steps_mib") })
+      table.insert(t, 2, { name = "peak RSS, symmetric", points = variant_points(sym, "rss_steps_mib") })
     end
     if inp_none or inp_sym then
       t[#t + 1] = { name = "4 GiB", points = { { rows[1].vertices, 4096 }, { big.vertices, 4096 } }, dashed = true }
