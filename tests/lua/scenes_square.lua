@@ -311,7 +311,8 @@ check(tri_s.median < 1.08 and ctri.median > 1.12, "triangle stretch ratios: shee
 check(cell_s.median < 1.03 and cell_s.max < 1.08, "the sheet's lattice cells should keep their angles")
 check(ccell.median > 1.12 and ccell.max > 1.25, "the cube's face cells should distort")
 check(shape_err < 0.04 * size, "the sheet should be the exponential map")
-check(grr < 1e-12 and rn > 0.99, "the growth frame's normal should be the sheet's, with rate 0 along it")
+-- (the outputs are kept in single precision: G r.r is 0 to their rounding, 2^-24 relative)
+check(grr < 8 * 2 ^ -24 and rn > 0.99, "the growth frame's normal should be the sheet's, with rate 0 along it")
 check(flat1 < 5 * flat0, "the sheet should stay flat (no buckling)")
 check(rmax_s / gmax_s < 0.4 * rmax_c / gmax_c and rrms_s / grms_s < 0.4 * rrms_c / grms_c,
   "the sheet's residual strain should be far below the cube's")
