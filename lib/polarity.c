@@ -35,7 +35,9 @@ unsigned char sp_polarity_frame(const sprout_mesh *m, double min_gradient, const
 {
     const double *pol = m->fields[SP_F_POL].v, *pol2 = m->fields[SP_F_POL2].v;
     double g1[3], g2[3], r1 = r[0], r2 = r[1];
-    double h = sp_element_size(m, e);
+    /* the element's size only where a polariser varies (it costs a volume
+     * and a cube root per element and step) */
+    double h = r1 > 0 || r2 > 0 ? sp_element_size(m, e) : 0;
     unsigned char fl = 0;
     memset(pe, 0, 3 * sizeof *pe);
     memset(qe, 0, 3 * sizeof *qe);
