@@ -772,6 +772,9 @@ static int read_mesh(sprout_ctx *ctx, const sp_state *st, sprout_mesh **out)
     /* outputs absent but the velocity there: the run kept none
      * (element_outputs = none) */
     m->outputs_dropped = !m->out[0] && m->out_u;
+    /* an output missing beside the others: all zeros (not stored) */
+    for (int k = 0; k < SP_NOUT_EL; k++)
+        m->out_zero[k] = m->out[0] && !m->out[k];
     for (int i = 0; i < nf; i++) {
         char *name;
         double par[3];

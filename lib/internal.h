@@ -98,6 +98,9 @@ struct sprout_mesh {
      * element, made when asked for and dropped (sp_out_forget) whenever
      * out[] changes */
     double *out_full[SP_NOUT_EL];
+    /* output k is all zeros and not stored (out[k] NULL): the polarities
+     * after a step without that polariser */
+    unsigned char out_zero[SP_NOUT_EL];
     double *out_u;            /* 3*nv displacement rate */
 
     double initial_max_edge;  /* longest edge when created (refinement default) */

@@ -548,6 +548,7 @@ static void free_outputs(sprout_mesh *m)
     for (int k = 0; k < SP_NOUT_EL; k++) {
         free(m->out[k]);
         m->out[k] = NULL;
+        m->out_zero[k] = 0;
     }
     free(m->out_u);
     m->out_u = NULL;
@@ -952,11 +953,13 @@ const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which)
         return NULL;
     int k = (int)which, nc = sp_out_nc(k), w = sp_out_width(k);
     const float *src = m->out[k];
-    if (!src || m->out_full[k])
-        return src ? m->out_full[k] : NULL;
+    if (m->out_full[k] || (!src && !m->out_zero[k]))
+        return m->out_full[k];
+    size_t ne = (size_t)m->ne;
+    if (!src) /* all zeros, not stored */
+        return ((sprout_mesh *)m)->out_full[k] = calloc((size_t)nc * ne + 1, sizeof(double));
     /* the double copy the contract promises, made once per step; the mesh
      * belongs to one thread at a time, so filling its cache here is safe */
-    size_t ne = (size_t)m->ne;
     double *v = malloc((size_t)nc * ne * sizeof *v + 1);
     if (!v)
         return NULL;
@@ -981,6 +984,10 @@ int sprout_mesh_output_element(const sprout_mesh *m, enum sprout_output which, i
     if (!kept_output(which)) /* also the per-vertex displacement rate */
         return SPROUT_EMISUSE;
     const float *src = m->out[which];
+    if (!src && m->out_zero[which]) {
+        memset(out, 0, (size_t)sp_out_nc((int)which) * sizeof *out);
+        return SPROUT_OK;
+    }
     if (!src)
         return SPROUT_EINVAL;
     sp_out_unpack((int)which, &src[(size_t)sp_out_width((int)which) * (size_t)e], out);

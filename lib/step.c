@@ -227,7 +227,8 @@ static double commit_outputs(const sp_growth_src *gs, sprout_mesh *m, const sp_g
             vort[2] = 0.5 * (H[3] - H[1]) / dt;
             const double *v[S_NOUT] = {Ge, growth, rrate, vort, pe, qe};
             for (int k = 0; k < S_NOUT; k++)
-                sp_out_pack(k, v[k], &out[k][(size_t)sp_out_width(k) * (size_t)e]);
+                if (out[k]) /* (not the polarities that are zero everywhere) */
+                    sp_out_pack(k, v[k], &out[k][(size_t)sp_out_width(k) * (size_t)e]);
         }
         /* the residual strain carried to the next step turns with the tissue */
         double Rq[9];
@@ -258,6 +259,7 @@ static void drop_outputs(sprout_mesh *m)
     for (int k = 0; k < S_NOUT; k++) {
         free(m->out[k]);
         m->out[k] = NULL;
+        m->out_zero[k] = 0;
     }
     m->outputs_dropped = 1;
 }
@@ -448,6 +450,18 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
      * solve used), then the move */
     attach_fresh(m, &s);
     sp_out_forget(m);
+    /* a polarity without its polariser is zero in every element: not
+     * stored (an array allocated for it was never written, so never
+     * resident) */
+    for (int k = 0; k < S_NOUT; k++) {
+        int zero = s.keep && ((k == SPROUT_OUT_POLARITY && !(gs.r[0] > 0)) ||
+                              (k == SPROUT_OUT_POLARITY2 && !(gs.r[1] > 0)));
+        if (zero) {
+            free(m->out[k]);
+            m->out[k] = NULL;
+        }
+        m->out_zero[k] = (unsigned char)zero;
+    }
     double maxr = commit_outputs(&gs, m, geom, &s, dt, retain);
     if (!s.keep)
         drop_outputs(m);

@@ -608,6 +608,15 @@ static void t_mesh_output_element(void)
                    SPROUT_OK);
     for (int k = 0; G && k < 9; k++)
         CHECK(v[k] == G[9 * (size_t)(ne - 1) + (size_t)k]);
+    /* no polariser: the polarity is zero everywhere (and not stored), but
+     * reads as zeros, element by element and whole */
+    const double *P = sprout_mesh_output(mesh, SPROUT_OUT_POLARITY);
+    CHECK(P != NULL);
+    v[0] = v[1] = v[2] = 1;
+    CHECK(sprout_mesh_output_element(mesh, SPROUT_OUT_POLARITY2, 0, v) == SPROUT_OK);
+    CHECK(v[0] == 0 && v[1] == 0 && v[2] == 0);
+    for (int i = 0; P && i < 3 * ne; i++)
+        CHECK(P[i] == 0);
 }
 
 /* ------------------------------------------------------------------ step */

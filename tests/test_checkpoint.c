@@ -96,6 +96,9 @@ static void check_same_mesh(const sprout_mesh *a, const sprout_mesh *b, const ch
         CHECK_MSG((!a->out[k] && !b->out[k]) ||
                       same(a->out[k], b->out[k], (size_t)sp_out_width(k) * ne * sizeof(float)),
                   "%s: output %s differs", what, sp_out_name(k));
+    for (int k = 0; k < SP_NOUT_EL; k++)
+        CHECK_MSG(a->out_zero[k] == b->out_zero[k], "%s: output %s zero in one only", what,
+                  sp_out_name(k));
     CHECK_MSG(same(a->out_u, b->out_u, 3 * nv * sizeof(double)), "%s: displacements differ", what);
     CHECK_MSG(!a->fixed == !b->fixed && a->nfixed == b->nfixed &&
                   (!a->fixed || same(a->fixed, b->fixed, nv)),
