@@ -380,7 +380,9 @@ enum sprout_output {
  * the outputs change (the next step, refinement, elision, reset). The
  * residual strain, state that later steps use, is kept in double, by its 6
  * distinct numbers per quadrature point (it is symmetric): its array too is
- * such a copy, 9 per point. The displacement rate is the mesh's own array.
+ * such a copy, 9 per point. A polarity whose polariser did not vary is zero
+ * in every element and not stored: its array is such a copy too, of zeros.
+ * The displacement rate is the mesh's own array.
  * sprout_mesh_output_element reads one element without a copy. */
 const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which);
 /* The numbers of output `which` for element e into out (9 or 3 as above;
