@@ -965,7 +965,7 @@ static int convert_fine(const sp_pattern *p, const double *values, const unsigne
             double *blk = A->v + (size_t)k * bb;
             int u = p->ci[q0 + t];
             /* a block below the diagonal of symmetric storage: its transpose's */
-            int sa = p->slot && u < v ? 1 : bs, sb = sa == bs ? 1 : bs;
+            int sa = sp_pattern_transposed(p, v, u) ? 1 : bs, sb = sa == bs ? 1 : bs;
             for (int a = 0; a < bs; a++)
                 for (int b = 0; b < bs; b++) {
                     int da = bs * v + a, db = bs * u + b;

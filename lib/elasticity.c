@@ -412,7 +412,6 @@ static void add_free_tet(const assembly *as, int e, const sp_elem_eval *ev, doub
         row[a] = (size_t)as->pat->rp[c[a]];
     /* symmetric storage keeps one of blocks (a, b) and (b, a): the one on
      * or above the diagonal */
-    int sym = as->pat->slot != NULL;
     for (int a = 0; a < 4; a++) {
         fe[3 * a] = fe[3 * a + 1] = fe[3 * a + 2] = 0;
         add_node_load(w, sig, dN[a], fe + 3 * a);
@@ -420,7 +419,8 @@ static void add_free_tet(const assembly *as, int e, const sp_elem_eval *ev, doub
             double dot = dN[a][0] * dN[b][0] + dN[a][1] * dN[b][1] + dN[a][2] * dN[b][2];
             double *ab = as->vals + 9 * sp_pattern_slot(as->pat, (int)(row[a] + offs[4 * a + b]));
             double *ba = as->vals + 9 * sp_pattern_slot(as->pat, (int)(row[b] + offs[4 * b + a]));
-            int to_ab = !sym || c[a] <= c[b], to_ba = b != a && (!sym || c[a] > c[b]);
+            int t = sp_pattern_transposed(as->pat, c[a], c[b]);
+            int to_ab = !t, to_ba = b != a && (!as->pat->slot || t);
             for (int i = 0; i < 3; i++)
                 for (int k = 0; k < 3; k++) {
                     double v = 0 + stiffness_entry(w, lam, mu, dN[a], dN[b], dot, i, k);

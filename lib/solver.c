@@ -204,7 +204,7 @@ static int build_csc(sp_linsys *ls)
                 /* entry (k, r) of block (v, u); in symmetric storage
                  * entry (r, k) of (u, v)'s slot */
                 size_t s = sp_pattern_slot(p, q) * bs * bs;
-                int t = p->slot && u < v;
+                int t = sp_pattern_transposed(p, v, u);
                 for (int r = 0; r < bs && (u < v || r <= k); r++) {
                     ri[pos] = bs * u + r;
                     ls->csc_map[pos++] = (int)s + (t ? r * bs + k : k * bs + r);

@@ -287,13 +287,12 @@ void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *
             any |= sk;
         }
     }
-    /* symmetric storage: the blocks below the diagonal are left to their
+    /* symmetric storage: the blocks held transposed are left to their
      * transposes, which the element adds as blocks (b, a) */
-    const int sym = p->slot != NULL;
     if (!any && bs == 3) {
         for (int a = 0; a < npe; a++)
             for (int b = 0; b < npe; b++) {
-                if (sym && verts[a] > verts[b])
+                if (sp_pattern_transposed(p, verts[a], verts[b]))
                     continue;
                 double *blk = values + sp_pattern_slot(p, (int)(row[a] + offs[a * npe + b])) * 9;
                 const double *k0 = Ke + (3 * a) * nd + 3 * b;
@@ -303,14 +302,14 @@ void sp_pattern_add(const sp_pattern *p, int e, const int *verts, const double *
             }
         return;
     }
-    if (!any && bs == 1 && !sym) {
+    if (!any && bs == 1 && !p->slot) {
         for (int ab = 0; ab < npe * npe; ab++)
             values[row[ab / npe] + offs[ab]] += Ke[ab];
         return;
     }
     for (int a = 0; a < npe; a++)
         for (int b = 0; b < npe; b++) {
-            if (sym && verts[a] > verts[b])
+            if (sp_pattern_transposed(p, verts[a], verts[b]))
                 continue;
             double *blk = values + sp_pattern_slot(p, (int)(row[a] + offs[a * npe + b])) * bb;
             for (int i = 0; i < bs; i++) {
@@ -447,7 +446,7 @@ SP_INLINE void spmv_multi_rows(const sp_pattern *p, const double *v, int k,
             double b[64];
             const double *blk = b;
             if (p->slot)
-                block_at(p, v, q, p->ci[q] < I, bs, b);
+                block_at(p, v, q, sp_pattern_transposed(p, I, p->ci[q]), bs, b);
             else
                 blk = v + (size_t)q * bs * bs;
             size_t c = (size_t)p->ci[q] * bs;

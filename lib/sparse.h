@@ -83,11 +83,16 @@ static inline void sp_pattern_offsets(const sp_pattern *p, int e, int *o)
         for (size_t k = 0; k < nn; k++)
             o[k] = p->offs[base + k];
 }
-/* where block q's values are (in blocks of bs bs), and whether they are
- * read transposed (q below the diagonal of symmetric storage) */
+/* where block q's values are (in blocks of bs bs) */
 static inline size_t sp_pattern_slot(const sp_pattern *p, int q)
 {
     return p->slot ? (size_t)p->slot[q] : (size_t)q;
+}
+/* whether block (row, col)'s slot holds it transposed, as (col, row): in
+ * symmetric storage, a block below the diagonal */
+static inline int sp_pattern_transposed(const sp_pattern *p, int row, int col)
+{
+    return p->slot && col < row;
 }
 void sp_pattern_free(sp_pattern *p);
 /* number of doubles of a values array: nslots (symmetric) or nnzb, times bs bs */
