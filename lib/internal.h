@@ -212,9 +212,6 @@ void sp_options_defaults(sp_options *o);
 #define SP_OPT(ctx, k) ((ctx)->opt.v[(k)])
 
 /* mesh (lib/mesh.c) */
-/* Take ownership of x (3*nv) and conn (type*ne); validates them
- * (sp_mesh_validate), builds topology and the role fields. On failure
- * frees them. */
 /* Per-element output k (< SP_NOUT_EL) as kept and as read: numbers per
  * element stored (6 for a tensor: xx yy zz xy yz xz; 3 for a vector) and
  * given out (9, row-major, or 3) */
@@ -227,6 +224,11 @@ void sp_out_pack(int k, const double *v, float *dst);
 void sp_out_unpack(int k, const float *src, double *v);
 /* drop sprout_mesh_output's copies: out[] changed */
 void sp_out_forget(sprout_mesh *m);
+/* free the element outputs (out[], their copies, out_zero) */
+void sp_out_drop(sprout_mesh *m);
+/* Take ownership of x (3*nv) and conn (type*ne); validates them
+ * (sp_mesh_validate), builds topology and the role fields. On failure
+ * frees them. */
 int sp_mesh_create(sprout_ctx *ctx, int type, int nv, double *x, int ne, int *conn,
                    sprout_mesh **out);
 int sp_mesh_build_topology(sprout_ctx *ctx, sprout_mesh *m);

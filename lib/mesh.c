@@ -542,7 +542,7 @@ void sp_out_forget(sprout_mesh *m)
     }
 }
 
-static void free_outputs(sprout_mesh *m)
+void sp_out_drop(sprout_mesh *m)
 {
     sp_out_forget(m);
     for (int k = 0; k < SP_NOUT_EL; k++) {
@@ -550,6 +550,11 @@ static void free_outputs(sprout_mesh *m)
         m->out[k] = NULL;
         m->out_zero[k] = 0;
     }
+}
+
+static void free_outputs(sprout_mesh *m)
+{
+    sp_out_drop(m);
     free(m->out_u);
     m->out_u = NULL;
 }

@@ -256,11 +256,7 @@ static double commit_outputs(const sp_growth_src *gs, sprout_mesh *m, const sp_g
  * (the last ones kept are dropped when such a step succeeds) */
 static void drop_outputs(sprout_mesh *m)
 {
-    for (int k = 0; k < S_NOUT; k++) {
-        free(m->out[k]);
-        m->out[k] = NULL;
-        m->out_zero[k] = 0;
-    }
+    sp_out_drop(m);
     m->outputs_dropped = 1;
 }
 

@@ -264,10 +264,6 @@ static void wedge_to_prism(const double *x, int c[6])
 
 enum { SEC_NONE, SEC_FIELD, SEC_POINTDATA, SEC_CELLDATA, SEC_POINTS, SEC_CELLS };
 
-static const char *const OUT_NAMES[] = {"specified_growth", "resultant_growth",
-                                        "residual_strain_rate", "vorticity", "polarity",
-                                        "polarity2", "residual_strain"};
-static const int OUT_NC[] = {9, 9, 9, 3, 3, 3, 9};
 
 typedef struct pending {
     char name[SP_MAX_FIELD_NAME + 32];
@@ -490,21 +486,23 @@ int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
         if (a->sec == SEC_CELLDATA) {
             if (!strcmp(a->name, "volume") || !strcmp(a->name, "quality"))
                 continue; /* recomputed from the points */
-            int k = 0, nk = (int)(sizeof OUT_NAMES / sizeof *OUT_NAMES);
-            while (k < nk && strcmp(a->name, OUT_NAMES[k]))
+            /* an element output (sp_out index k), or k == SP_NOUT_EL the
+             * residual strain */
+            int k = 0;
+            while (k < SP_NOUT_EL && strcmp(a->name, sp_out_name(k)))
                 k++;
-            if (k == nk) {
+            if (k == SP_NOUT_EL && strcmp(a->name, "residual_strain")) {
                 rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: unknown cell array %s", path, a->line,
                               a->name);
                 goto done;
             }
-            int nck = k == 6 ? 9 * sp_element_nqp(m->type) : OUT_NC[k];
+            int nck = k == SP_NOUT_EL ? 9 * sp_element_nqp(m->type) : sp_out_nc(k);
             if (a->n != (size_t)nck * (size_t)ne) {
                 rc = sp_error(ctx, SPROUT_EPARSE, "%s:%d: %s has %zu values, expected %d x %ld",
                               path, a->line, a->name, a->n, nck, ne);
                 goto done;
             }
-            if (k == 6) { /* 9 per quadrature point, kept by 6 */
+            if (k == SP_NOUT_EL) { /* 9 per quadrature point, kept by 6 */
                 for (size_t p = 0; p < a->n / 9; p++)
                     sp_sym6_pack(&a->v[9 * p], &m->resid[SP_RESID_N * p]);
                 continue;
