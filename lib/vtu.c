@@ -358,7 +358,7 @@ static void put_output(FILE *f, int binary, const char *name, int k, size_t n, c
 /* ------------------------------------------------------------------ .vtu */
 
 
-static int write_cells_binary(FILE *f, const sprout_mesh *m)
+static void write_cells_binary(FILE *f, const sprout_mesh *m)
 {
     const size_t ne = (size_t)m->ne;
     const int npe = m->type;
@@ -372,7 +372,6 @@ static int write_cells_binary(FILE *f, const sprout_mesh *m)
     fputs("        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"binary\">\n", f);
     put_binary_src(f, &types, ne);
     fputs("        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
-    return SPROUT_OK;
 }
 
 /* The elements' volumes or qualities (kind SRC_VOLUME or SRC_QUALITY), a
@@ -398,7 +397,9 @@ static void put_made(FILE *f, int binary, const char *name, int kind, const spro
     fputs("        </DataArray>\n", f);
 }
 
-static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m)
+/* the file's body (nothing here can fail: write errors surface when the
+ * file is closed) */
+static void write_vtu_body(FILE *f, int binary, const sprout_mesh *m)
 {
     const size_t nv = (size_t)m->nv, ne = (size_t)m->ne;
     const int npe = m->type;
@@ -446,8 +447,10 @@ static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m)
     fputs("      </Points>\n", f);
 
     fputs("      <Cells>\n", f);
-    if (binary)
-        return write_cells_binary(f, m);
+    if (binary) {
+        write_cells_binary(f, m);
+        return;
+    }
     fputs("        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n", f);
     for (size_t e = 0; e < ne; e++) {
         const int *c = m->conn + e * (size_t)npe;
@@ -472,7 +475,6 @@ static int write_vtu_body(FILE *f, int binary, const sprout_mesh *m)
     fputs("        </DataArray>\n", f);
     fputs("      </Cells>\n", f);
     fputs("    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n", f);
-    return SPROUT_OK;
 }
 
 static void cell_order(const sprout_mesh *m, size_t e, int order[6])
@@ -586,9 +588,8 @@ int sprout_write_vtu(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
     int rc = check_finite(ctx, m, path);
     int binary = SP_OPT(ctx, SP_OPT_OUTPUT_FORMAT) == 0;
     if (rc == SPROUT_OK && (rc = afile_open(ctx, path, &a)) == SPROUT_OK) {
-        if ((rc = write_vtu_body(a.f, binary, m)) == SPROUT_ENOMEM)
-            sp_error(ctx, rc, "%s: out of memory", path);
-        rc = afile_close(&a, rc);
+        write_vtu_body(a.f, binary, m);
+        rc = afile_close(&a, SPROUT_OK);
     }
     return rc;
 }
