@@ -136,6 +136,17 @@ static void bsr_apply(const bsr *A, const double *x, double *y, int add)
     sp_bsr_spmv_f(A->nr, A->rp, A->ci, A->f, A->br, A->bc, x, y, add);
 }
 
+/* The 3x3 and 6x6 blocks in vectors of 4 and 8 doubles (GCC/Clang vector
+ * extensions: SIMD where the target has it, pairs or scalars where not):
+ * row i of a block is read as a vector from its first float, the floats
+ * past the row's end (the next row's, or the padding to_single leaves
+ * after the last block) multiplied by the zero lanes of x */
+typedef double v4d __attribute__((vector_size(32)));
+typedef float v4f __attribute__((vector_size(16)));
+typedef double v8d __attribute__((vector_size(64)));
+typedef float v8f __attribute__((vector_size(32)));
+#define SP_BSR_PAD 8 /* floats after the last block, read as zero lanes */
+
 /* The V-cycle runs on single-precision copies of the hierarchy's matrices
  * (the sums in double): it is memory-bound, and half the bytes make it
  * ~40% cheaper. Conjugate gradients use the double-precision system, so
@@ -160,15 +171,70 @@ static int to_single(bsr *a)
             tmp[i - lo] = (float)a->v[i];
         memmove(bytes + lo * sizeof(float), tmp, (hi - lo) * sizeof(float));
     }
-    float *f = realloc(a->v, (nv ? nv : 1) * sizeof *f);
-    a->f = f ? f : (float *)(void *)a->v;
+    float *f = realloc(a->v, (nv + SP_BSR_PAD) * sizeof *f);
+    if (!f)
+        return -1; /* a->v still held (its first nv floats the new values) */
+    memset(f + nv, 0, SP_BSR_PAD * sizeof *f);
+    a->f = f;
     a->v = NULL;
     return 0;
+}
+
+SP_INLINE v4d load4(const float *p)
+{
+    v4f f;
+    memcpy(&f, p, sizeof f);
+    return __builtin_convertvector(f, v4d);
+}
+
+SP_INLINE v8d load8(const float *p)
+{
+    v8f f;
+    memcpy(&f, p, sizeof f);
+    return __builtin_convertvector(f, v8d);
+}
+
+SP_INLINE void row_sub3(const bsr *A, int q0, int q1, const double *x, double *s)
+{
+    v4d a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0;
+    for (int q = q0; q < q1; q++) {
+        const float *blk = A->f + (size_t)q * 9;
+        const double *xj = x + (size_t)A->ci[q] * 3;
+        v4d xv = {xj[0], xj[1], xj[2], 0};
+        a0 += load4(blk) * xv;
+        a1 += load4(blk + 3) * xv;
+        a2 += load4(blk + 6) * xv;
+    }
+    s[0] -= a0[0] + a0[1] + a0[2];
+    s[1] -= a1[0] + a1[1] + a1[2];
+    s[2] -= a2[0] + a2[1] + a2[2];
+}
+
+SP_INLINE void row_sub6(const bsr *A, int q0, int q1, const double *x, double *s)
+{
+    v8d a[6] = {{0}};
+    for (int q = q0; q < q1; q++) {
+        const float *blk = A->f + (size_t)q * 36;
+        const double *xj = x + (size_t)A->ci[q] * 6;
+        v8d xv = {xj[0], xj[1], xj[2], xj[3], xj[4], xj[5], 0, 0};
+        for (int i = 0; i < 6; i++)
+            a[i] += load8(blk + 6 * i) * xv;
+    }
+    for (int i = 0; i < 6; i++)
+        s[i] -= ((a[i][0] + a[i][1]) + (a[i][2] + a[i][3])) + (a[i][4] + a[i][5]);
 }
 
 /* s -= A_q x_J over the entries [q0, q1) of a row */
 SP_INLINE void row_sub(const bsr *A, int q0, int q1, const double *x, double *s, int bs)
 {
+    if (bs == 3) {
+        row_sub3(A, q0, q1, x, s);
+        return;
+    }
+    if (bs == 6) {
+        row_sub6(A, q0, q1, x, s);
+        return;
+    }
     double acc[64];
     for (int i = 0; i < bs * bs; i++)
         acc[i] = 0;
@@ -278,14 +344,32 @@ SP_INLINE void gs_row_k(const amg_level *L, const double *t, double *x, int I, i
     }
 }
 
+/* how many rows ahead a backward sweep prefetches its blocks: hardware
+ * prefetchers follow the forward runs of each row's blocks but not rows
+ * taken in descending order (the backward sweep took twice the forward's
+ * time without this, at 266k vertices) */
+#define SP_AMG_AHEAD 8
+
 SP_INLINE void inside_k(const amg_level *L, const double *t, double *x, int p, int backward, int bs)
 {
-    if (!backward)
+    if (!backward) {
         for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++)
             gs_row_k(L, t, x, I, 0, bs);
-    else
-        for (int I = L->pstart[p + 1] - 1; I >= L->pstart[p]; I--)
-            gs_row_k(L, t, x, I, 1, bs);
+        return;
+    }
+    const bsr *A = &L->A;
+    for (int I = L->pstart[p + 1] - 1; I >= L->pstart[p]; I--) {
+        int J = I - SP_AMG_AHEAD;
+        if (J >= L->pstart[p]) {
+            const char *lo = (const char *)(A->f + (size_t)A->rp[J] * bs * bs);
+            const char *hi = (const char *)(A->f + (size_t)A->rp[J + 1] * bs * bs);
+            for (const char *c = lo; c < hi; c += 64)
+                __builtin_prefetch(c);
+            __builtin_prefetch(hi - 1);
+            __builtin_prefetch(A->ci + A->rp[J]);
+        }
+        gs_row_k(L, t, x, I, 1, bs);
+    }
 }
 
 /* one kernel call per part, dispatched on the block size */
@@ -1439,6 +1523,40 @@ SP_INLINE void restrict_range(const bsr *P, const double *x, double *y, int c0, 
     }
 }
 
+typedef double v2d __attribute__((vector_size(16)));
+typedef float v2f __attribute__((vector_size(8)));
+
+/* restrict_range for level 0 of the elasticity (3x6 blocks), each coarse
+ * row's six sums as a vector of four and one of two */
+SP_INLINE void restrict_range36(const bsr *P, const double *x, double *y, int c0, int c1,
+                                const int *rows, int nrows)
+{
+    memset(y + (size_t)c0 * 6, 0, (size_t)(c1 - c0) * 6 * sizeof *y);
+    for (int r = 0; r < nrows; r++) {
+        int i = rows[r];
+        const double *xi = x + (size_t)i * 3;
+        for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
+            int J = P->ci[t];
+            if (J < c0 || J >= c1)
+                continue;
+            const float *blk = P->f + (size_t)t * 18;
+            double *yj = y + (size_t)J * 6;
+            v4d lo;
+            v2d hi;
+            memcpy(&lo, yj, sizeof lo);
+            memcpy(&hi, yj + 4, sizeof hi);
+            for (int k = 0; k < 3; k++) {
+                v2f h;
+                memcpy(&h, blk + 6 * k + 4, sizeof h);
+                lo += load4(blk + 6 * k) * xi[k];
+                hi += __builtin_convertvector(h, v2d) * xi[k];
+            }
+            memcpy(yj, &lo, sizeof lo);
+            memcpy(yj + 4, &hi, sizeof hi);
+        }
+    }
+}
+
 static void restrict_to(const amg_level *L, const double *x, double *y)
 {
     if (L->R.rp) {
@@ -1452,7 +1570,7 @@ static void restrict_to(const amg_level *L, const double *x, double *y)
         int c0 = L->rc[k], c1 = L->rc[k + 1], n = L->rstart[k + 1] - L->rstart[k];
         const int *rows = L->rrows + L->rstart[k];
         if (br == 3 && bc == 6)
-            restrict_range(P, x, y, c0, c1, rows, n, 3, 6);
+            restrict_range36(P, x, y, c0, c1, rows, n);
         else if (br == 6 && bc == 6)
             restrict_range(P, x, y, c0, c1, rows, n, 6, 6);
         else if (br == 1 && bc == 1)
