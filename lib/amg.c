@@ -45,8 +45,20 @@ typedef struct bsr {
 #define SP_AMG_RANGES_ROWS (1 << 17)
 #define SP_AMG_PART_ROWS 512
 
+/* the groups of a smoothed level's blocks, each read by its own passes of
+ * the smoother: the part's columns before the row, then the diagonal block
+ * (SP_LO); the part's columns after the row (SP_UP); the other parts'
+ * columns (SP_OUT) */
+enum { SP_LO, SP_UP, SP_OUT, SP_NGROUPS };
+
 typedef struct amg_level {
-    bsr A;
+    bsr A;            /* the level's matrix (setup); a smoothed level's only
+                         its sizes once G holds its blocks */
+    /* the smoothed level's blocks in single precision by group, each
+     * group's rows consecutive, so that a pass streams the blocks it uses
+     * and no others (reading half of each row of one array cost as much as
+     * reading it whole); their ci and f lie in the arrays of G[SP_LO] */
+    bsr G[SP_NGROUPS];
     int bs, n;        /* block size, dofs = A.nr * bs */
     int *dpos;        /* position of the diagonal block in each block row */
     double *dinv;     /* nr * bs * bs inverse diagonal blocks (inert dofs: 0) */
@@ -152,29 +164,43 @@ typedef float v8f __attribute__((vector_size(32)));
  * ~40% cheaper. Conjugate gradients use the double-precision system, so
  * the answer and its tolerance are unchanged; only the preconditioner is
  * perturbed, by a relative 6e-8 of each entry. */
+static void floats_in_place(double *v, size_t nv)
+{
+    /* block by block through a stack buffer: block k's floats land in
+     * bytes [4 lo, 4 hi) of the array, below the doubles not yet read
+     * (from 8 hi on) once hi >= the block size, and the first block is
+     * read whole before it is written; no new memory is mapped and faulted
+     * in (0.3 s of a 97k-vertex setup when it was) */
+    enum { BLK = 1024 };
+    float tmp[BLK];
+    char *bytes = (char *)v;
+    for (size_t lo = 0; lo < nv; lo += BLK) {
+        size_t hi = lo + BLK < nv ? lo + BLK : nv;
+        for (size_t i = lo; i < hi; i++)
+            tmp[i - lo] = (float)v[i];
+        memmove(bytes + lo * sizeof(float), tmp, (hi - lo) * sizeof(float));
+    }
+}
+
+/* the array of nv doubles whose first nv floats are the values, shrunk to
+ * them and the zero padding (NULL: no memory, v still held) */
+static float *shrink_to_floats(double *v, size_t nv)
+{
+    float *f = realloc(v, (nv + SP_BSR_PAD) * sizeof *f);
+    if (f)
+        memset(f + nv, 0, SP_BSR_PAD * sizeof *f);
+    return f;
+}
+
 static int to_single(bsr *a)
 {
     if (!a->rp || !a->v)
         return 0; /* empty, or converted already */
-    /* in place, block by block through a stack buffer: block k's floats
-     * land in bytes [4 lo, 4 hi) of the array, below the doubles not yet
-     * read (from 8 hi on) once hi >= the block size, and the first block is
-     * read whole before it is written; no new memory is mapped and faulted
-     * in (0.3 s of a 97k-vertex setup when it was) */
     size_t nv = (size_t)a->rp[a->nr] * a->br * a->bc;
-    enum { BLK = 1024 };
-    float tmp[BLK];
-    char *bytes = (char *)a->v;
-    for (size_t lo = 0; lo < nv; lo += BLK) {
-        size_t hi = lo + BLK < nv ? lo + BLK : nv;
-        for (size_t i = lo; i < hi; i++)
-            tmp[i - lo] = (float)a->v[i];
-        memmove(bytes + lo * sizeof(float), tmp, (hi - lo) * sizeof(float));
-    }
-    float *f = realloc(a->v, (nv + SP_BSR_PAD) * sizeof *f);
+    floats_in_place(a->v, nv);
+    float *f = shrink_to_floats(a->v, nv);
     if (!f)
-        return -1; /* a->v still held (its first nv floats the new values) */
-    memset(f + nv, 0, SP_BSR_PAD * sizeof *f);
+        return -1;
     a->f = f;
     a->v = NULL;
     return 0;
@@ -250,10 +276,29 @@ SP_INLINE void row_sub(const bsr *A, int q0, int q1, const double *x, double *s,
             s[i] -= acc[i * bs + k];
 }
 
-/* the entry after row I's diagonal block (qs[1] when it has none) */
-SP_INLINE int after_diag(const bsr *A, const int *qs, int I)
+/* s -= the blocks of row I in group G (all of them) */
+SP_INLINE void grp_sub(const bsr *G, int I, const double *x, double *s, int bs)
 {
-    return qs[1] < A->rp[I + 1] && A->ci[qs[1]] == I ? qs[1] + 1 : qs[1];
+    row_sub(G, G->rp[I], G->rp[I + 1], x, s, bs);
+}
+
+/* the end of row I's strictly lower blocks in the group SP_LO (its last
+ * block when that is the diagonal, which every row has but a dead one) */
+SP_INLINE int lo_end(const bsr *lo, int I)
+{
+    int e = lo->rp[I + 1];
+    return e > lo->rp[I] && lo->ci[e - 1] == I ? e - 1 : e;
+}
+
+SP_INLINE void apply_dinv(const amg_level *L, int I, const double *s, double *xi, int add, int bs)
+{
+    const float *D = L->dinvf + (size_t)I * bs * bs;
+    for (int i = 0; i < bs; i++) {
+        double u = 0;
+        for (int k = 0; k < bs; k++)
+            u += D[i * bs + k] * s[k];
+        xi[i] = add ? xi[i] + u : u;
+    }
 }
 
 /* Pre-smoothing from x = 0 on part p: forward Gauss-Seidel, in which only
@@ -261,38 +306,41 @@ SP_INLINE int after_diag(const bsr *A, const int *qs, int I)
  * of the residual b - A x that the sweep itself computed. */
 SP_INLINE void fwd0_k(const amg_level *L, const double *b, double *x, double *r, int p, int bs)
 {
-    const bsr *A = &L->A;
+    const bsr *lo = &L->G[SP_LO];
     for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
-        const int *qs = L->qs + 3 * (size_t)I;
         double s[8];
         for (int i = 0; i < bs; i++)
             s[i] = b[(size_t)I * bs + i];
-        row_sub(A, qs[0], qs[1], x, s, bs);
-        const float *D = L->dinvf + (size_t)I * bs * bs;
-        double *xi = x + (size_t)I * bs;
-        for (int i = 0; i < bs; i++) {
-            double t = 0;
-            for (int k = 0; k < bs; k++)
-                t += D[i * bs + k] * s[k];
-            xi[i] = t;
-        }
-        row_sub(A, qs[1], after_diag(A, qs, I), x, s, bs);
+        int e = lo_end(lo, I);
+        row_sub(lo, lo->rp[I], e, x, s, bs);
+        apply_dinv(L, I, s, x + (size_t)I * bs, 0, bs);
+        row_sub(lo, e, lo->rp[I + 1], x, s, bs);
         for (int i = 0; i < bs; i++)
             r[(size_t)I * bs + i] = s[i];
     }
 }
 
 /* ... then the rest of the residual, once every part is swept: the
- * columns before the part and after the row (r_I -= A_IJ x_J) */
+ * other parts' columns and the part's after the row (r_I -= A_IJ x_J) */
 SP_INLINE void resid_rest_k(const amg_level *L, const double *x, double *r, int p, int bs)
 {
-    const bsr *A = &L->A;
     for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
-        const int *qs = L->qs + 3 * (size_t)I;
-        int after = after_diag(A, qs, I);
         double *ri = r + (size_t)I * bs;
-        row_sub(A, A->rp[I], qs[0], x, ri, bs);
-        row_sub(A, after, A->rp[I + 1], x, ri, bs);
+        grp_sub(&L->G[SP_OUT], I, x, ri, bs);
+        grp_sub(&L->G[SP_UP], I, x, ri, bs);
+    }
+}
+
+/* r = b - A x on part p (presmoothing by more than one sweep) */
+SP_INLINE void resid_k(const amg_level *L, const double *b, const double *x, double *r, int p,
+                       int bs)
+{
+    for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
+        double *ri = r + (size_t)I * bs;
+        for (int i = 0; i < bs; i++)
+            ri[i] = b[(size_t)I * bs + i];
+        for (int k = 0; k < SP_NGROUPS; k++)
+            grp_sub(&L->G[k], I, x, ri, bs);
     }
 }
 
@@ -307,18 +355,17 @@ SP_INLINE void resid_rest_k(const amg_level *L, const double *x, double *r, int 
 SP_INLINE void outside_k(const amg_level *L, const double *b, const double *x, double *t, int p,
                          int backward, int bs)
 {
-    const bsr *A = &L->A;
+    const bsr *lo = &L->G[SP_LO];
     for (int I = L->pstart[p]; I < L->pstart[p + 1]; I++) {
-        const int *qs = L->qs + 3 * (size_t)I;
         double *ti = t + (size_t)I * bs;
         for (int i = 0; i < bs; i++)
             ti[i] = b[(size_t)I * bs + i];
+        grp_sub(&L->G[SP_OUT], I, x, ti, bs);
         if (backward) {
-            row_sub(A, A->rp[I], after_diag(A, qs, I), x, ti, bs);
-            row_sub(A, qs[2], A->rp[I + 1], x, ti, bs);
+            grp_sub(lo, I, x, ti, bs);
         } else {
-            row_sub(A, A->rp[I], qs[0], x, ti, bs);
-            row_sub(A, qs[1], A->rp[I + 1], x, ti, bs);
+            row_sub(lo, lo_end(lo, I), lo->rp[I + 1], x, ti, bs);
+            grp_sub(&L->G[SP_UP], I, x, ti, bs);
         }
     }
 }
@@ -326,22 +373,14 @@ SP_INLINE void outside_k(const amg_level *L, const double *b, const double *x, d
 SP_INLINE void gs_row_k(const amg_level *L, const double *t, double *x, int I, int backward,
                         int bs)
 {
-    const int *qs = L->qs + 3 * (size_t)I;
     double s[8];
     for (int i = 0; i < bs; i++)
         s[i] = t[(size_t)I * bs + i];
     if (backward)
-        row_sub(&L->A, after_diag(&L->A, qs, I), qs[2], x, s, bs);
+        grp_sub(&L->G[SP_UP], I, x, s, bs);
     else
-        row_sub(&L->A, qs[0], qs[1], x, s, bs);
-    const float *D = L->dinvf + (size_t)I * bs * bs;
-    double *xi = x + (size_t)I * bs;
-    for (int i = 0; i < bs; i++) {
-        double u = 0;
-        for (int k = 0; k < bs; k++)
-            u += D[i * bs + k] * s[k];
-        xi[i] += u;
-    }
+        row_sub(&L->G[SP_LO], L->G[SP_LO].rp[I], lo_end(&L->G[SP_LO], I), x, s, bs);
+    apply_dinv(L, I, s, x + (size_t)I * bs, 1, bs);
 }
 
 /* how many rows ahead a backward sweep prefetches its blocks: hardware
@@ -357,29 +396,30 @@ SP_INLINE void inside_k(const amg_level *L, const double *t, double *x, int p, i
             gs_row_k(L, t, x, I, 0, bs);
         return;
     }
-    const bsr *A = &L->A;
+    const bsr *up = &L->G[SP_UP];
     for (int I = L->pstart[p + 1] - 1; I >= L->pstart[p]; I--) {
         int J = I - SP_AMG_AHEAD;
-        if (J >= L->pstart[p]) {
-            const char *lo = (const char *)(A->f + (size_t)A->rp[J] * bs * bs);
-            const char *hi = (const char *)(A->f + (size_t)A->rp[J + 1] * bs * bs);
+        if (J >= L->pstart[p] && up->rp[J + 1] > up->rp[J]) {
+            const char *lo = (const char *)(up->f + (size_t)up->rp[J] * bs * bs);
+            const char *hi = (const char *)(up->f + (size_t)up->rp[J + 1] * bs * bs);
             for (const char *c = lo; c < hi; c += 64)
                 __builtin_prefetch(c);
             __builtin_prefetch(hi - 1);
-            __builtin_prefetch(A->ci + A->rp[J]);
+            __builtin_prefetch(up->ci + up->rp[J]);
         }
         gs_row_k(L, t, x, I, 1, bs);
     }
 }
 
 /* one kernel call per part, dispatched on the block size */
-enum { K_FWD0, K_REST, K_OUTSIDE_F, K_OUTSIDE_B, K_INSIDE_F, K_INSIDE_B };
+enum { K_FWD0, K_REST, K_RESID, K_OUTSIDE_F, K_OUTSIDE_B, K_INSIDE_F, K_INSIDE_B };
 SP_INLINE void part_k(const amg_level *L, int kind, const double *b, double *x, double *r, int p,
                       int bs)
 {
     switch (kind) {
     case K_FWD0: fwd0_k(L, b, x, r, p, bs); break;
     case K_REST: resid_rest_k(L, x, r, p, bs); break;
+    case K_RESID: resid_k(L, b, x, r, p, bs); break;
     case K_OUTSIDE_F: outside_k(L, b, x, r, p, 0, bs); break;
     case K_OUTSIDE_B: outside_k(L, b, x, r, p, 1, bs); break;
     case K_INSIDE_F: inside_k(L, r, x, p, 0, bs); break;
@@ -415,9 +455,7 @@ static void presmooth(const amg_level *L, int sweeps, const double *b, double *x
         parts(L, K_OUTSIDE_F, b, x, r);
         parts(L, K_INSIDE_F, b, x, r);
     }
-    bsr_apply(&L->A, x, r, 0);
-    for (int i = 0; i < L->n; i++)
-        r[i] = b[i] - r[i];
+    parts(L, K_RESID, b, x, r);
 }
 
 /* backward sweeps from x (t: workspace) */
@@ -455,6 +493,102 @@ static int level_parts(amg_level *L)
             qs[2] = q;
         }
     return 0;
+}
+
+/* the entry after row I's diagonal block (qs[1] when it has none) */
+SP_INLINE int after_diag(const bsr *A, const int *qs, int I)
+{
+    return qs[1] < A->rp[I + 1] && A->ci[qs[1]] == I ? qs[1] + 1 : qs[1];
+}
+
+/* A smoothed level's matrix (double values, its partition made) into the
+ * groups G in single precision; A's arrays and the split points are freed
+ * (its sizes kept). The floats are made in place in A's double array and
+ * the groups written to its second half, then moved down, so that no
+ * second copy of the values is held at any time. */
+static int split_single(amg_level *L)
+{
+    bsr *A = &L->A;
+    int nr = A->nr, bb = L->bs * L->bs;
+    size_t nnzb = (size_t)A->rp[nr], nv = nnzb * bb;
+    int *ci = malloc((nnzb + 1) * sizeof *ci);
+    int ok = ci != NULL;
+    for (int k = 0; k < SP_NGROUPS; k++) {
+        bsr *G = &L->G[k];
+        G->nr = nr, G->nc = A->nc, G->br = A->br, G->bc = A->bc;
+        ok &= (G->rp = malloc(((size_t)nr + 1) * sizeof *G->rp)) != NULL;
+    }
+    if (!ok) {
+        free(ci);
+        for (int k = 0; k < SP_NGROUPS; k++)
+            free(L->G[k].rp), L->G[k].rp = NULL;
+        return -1;
+    }
+    /* each row's ranges of A's entries by group: lo [qs0, after), up
+     * [after, qs2), out [rp, qs0) and [qs2, end) */
+    for (int k = 0; k < SP_NGROUPS; k++)
+        L->G[k].rp[0] = 0;
+    for (int I = 0; I < nr; I++) {
+        const int *qs = L->qs + 3 * (size_t)I;
+        int after = after_diag(A, qs, I);
+        L->G[SP_LO].rp[I + 1] = L->G[SP_LO].rp[I] + after - qs[0];
+        L->G[SP_UP].rp[I + 1] = L->G[SP_UP].rp[I] + qs[2] - after;
+        L->G[SP_OUT].rp[I + 1] =
+            L->G[SP_OUT].rp[I] + (qs[0] - A->rp[I]) + (A->rp[I + 1] - qs[2]);
+    }
+    size_t base[SP_NGROUPS] = {0, (size_t)L->G[SP_LO].rp[nr],
+                               (size_t)L->G[SP_LO].rp[nr] + L->G[SP_UP].rp[nr]};
+    floats_in_place(A->v, nv);
+    float *f = (float *)(void *)A->v, *g = f + nv;
+    for (int I = 0; I < nr; I++) {
+        const int *qs = L->qs + 3 * (size_t)I;
+        int after = after_diag(A, qs, I);
+        int from[4][2] = {{qs[0], after}, {after, qs[2]}, {A->rp[I], qs[0]}, {qs[2], A->rp[I + 1]}};
+        size_t to[SP_NGROUPS];
+        for (int k = 0; k < SP_NGROUPS; k++)
+            to[k] = base[k] + (size_t)L->G[k].rp[I];
+        for (int j = 0; j < 4; j++) {
+            int k = j < SP_OUT ? j : SP_OUT, n = from[j][1] - from[j][0];
+            memcpy(ci + to[k], A->ci + from[j][0], (size_t)n * sizeof *ci);
+            memcpy(g + to[k] * bb, f + (size_t)from[j][0] * bb, (size_t)n * bb * sizeof *g);
+            to[k] += (size_t)n;
+        }
+    }
+    memmove(f, g, nv * sizeof *f);
+    float *fs = shrink_to_floats(A->v, nv);
+    if (!fs) {
+        free(ci);
+        return -1; /* A->v (now scrambled) is freed with the level */
+    }
+    for (int k = 0; k < SP_NGROUPS; k++) {
+        L->G[k].ci = ci + base[k];
+        L->G[k].f = fs + base[k] * bb;
+    }
+    A->v = NULL;
+    free(A->rp), free(A->ci);
+    A->rp = A->ci = NULL;
+    free(L->qs);
+    L->qs = NULL;
+    return 0;
+}
+
+/* the blocks of a level's matrix, held whole or by group */
+static long long level_blocks(const amg_level *L)
+{
+    if (L->A.rp)
+        return L->A.rp[L->A.nr];
+    long long n = 0;
+    for (int k = 0; k < SP_NGROUPS; k++)
+        n += L->G[k].rp ? L->G[k].rp[L->G[k].nr] : 0;
+    return n;
+}
+
+static size_t level_matrix_bytes(const amg_level *L)
+{
+    size_t b = bsr_bytes(&L->A);
+    for (int k = 0; k < SP_NGROUPS; k++)
+        b += bsr_bytes(&L->G[k]);
+    return b;
 }
 
 /* C(m x n) += A(m x k) B(k x n), row-major */
@@ -1583,6 +1717,10 @@ static void restrict_to(const amg_level *L, const double *x, double *y)
 static void level_free(amg_level *L)
 {
     bsr_free(&L->A);
+    for (int k = 0; k < SP_NGROUPS; k++)
+        free(L->G[k].rp);
+    free(L->G[SP_LO].ci);
+    free(L->G[SP_LO].f);
     bsr_free(&L->P);
     free(L->rrows);
     bsr_free(&L->R);
@@ -1799,7 +1937,7 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
         /* each matrix goes to single precision as soon as the setup has
          * no more use for its doubles, so that the level's double copies
          * are not all held at once */
-        if (bsr_galerkin_upper(&L->A, &L->P, &Ua) || to_single(&L->A) ||
+        if (bsr_galerkin_upper(&L->A, &L->P, &Ua) || split_single(L) ||
             to_single(&L->P) ||
             (l == 0 && L->bs > 1 && L->A.nr > SP_AMG_RANGES_ROWS ? restriction_ranges(L)
                                                                  : transpose_single(&L->P, &L->R)))
@@ -1859,16 +1997,16 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
         amg_level *L = &g->lev[k];
         st->n[k] = L->n;
         st->nblocks[k] = L->A.nr;
-        st->nnz[k] = (long long)L->A.rp[L->A.nr] * L->bs * L->bs;
+        st->nnz[k] = level_blocks(L) * L->bs * L->bs;
         if (k == 0)
             nnz0 = (double)st->nnz[0];
         nnzs += (double)st->nnz[k];
         ns += L->n;
-        st->bytes_a[k] = bsr_bytes(&L->A);
+        st->bytes_a[k] = level_matrix_bytes(L);
         size_t rr = (L->rrows ? ((size_t)L->rstart[L->rparts] + 1) * sizeof(int) : 0) +
                     bsr_bytes(&L->R);
         st->bytes_pr[k] = bsr_bytes(&L->P) + rr;
-        st->bytes += bsr_bytes(&L->A) + bsr_bytes(&L->P) + rr +
+        st->bytes += level_matrix_bytes(L) + bsr_bytes(&L->P) + rr +
                      (L->qs ? 3 * (size_t)L->A.nr * sizeof(int) : 0) +
                      (size_t)L->A.nr * (sizeof(int) + (size_t)L->bs * L->bs * sizeof(float)) +
                      (k == 0 ? 2 : 3) * (size_t)L->n * sizeof(double);
