@@ -433,6 +433,8 @@ static void add_free_tet(const assembly *as, int e, const sp_elem_eval *ev, doub
     }
 }
 
+#define SP_ASSEMBLY_AHEAD 4
+
 /* element e into K and f (sp_pattern_foreach: rows of its own vertices) */
 static int assemble_element(void *ud, int e)
 {
@@ -442,6 +444,14 @@ static int assemble_element(void *ud, int e)
     double Ke[18 * 18], fe[18];
     if (as->split && (e < as->e0 || e >= as->e1))
         return 0; /* another rank's */
+    /* the blocks of an element a few ahead (the next of the chunk, mostly) */
+    if (e + SP_ASSEMBLY_AHEAD < m->ne) {
+        const int *ca = &m->conn[m->type * (e + SP_ASSEMBLY_AHEAD)];
+        sp_pattern_prefetch(as->pat, e + SP_ASSEMBLY_AHEAD, ca, as->vals);
+        if (as->f)
+            for (int a = 0; a < m->type; a++)
+                __builtin_prefetch(&as->f[3 * ca[a]], 1);
+    }
     if (sp_geom_eval(as->geom, m, e, &ev))
         return 1;
     double E = m->young && !isnan(m->young[e]) ? m->young[e] : as->E0;

@@ -94,6 +94,29 @@ static inline int sp_pattern_transposed(const sp_pattern *p, int row, int col)
 {
     return p->slot && col < row;
 }
+/* prefetch, for writing, the blocks of element e (vertices verts) in
+ * values: an assembly that calls it a few elements ahead does not wait for
+ * its scattered blocks (half its time without) */
+static inline void sp_pattern_prefetch(const sp_pattern *p, int e, const int *verts,
+                                       const double *values)
+{
+    int npe = p->npe, bb = p->bs * p->bs, o[8 * 8];
+    sp_pattern_offsets(p, e, o);
+    for (int a = 0; a < npe; a++) {
+        size_t row = (size_t)p->rp[verts[a]];
+        for (int b = 0; b < npe; b++)
+            if (!sp_pattern_transposed(p, verts[a], verts[b])) {
+                /* the lines of the block's first and last bytes; the
+                 * empty asm keeps GCC's vectoriser, which drops prefetches,
+                 * off the loop */
+                size_t q = sp_pattern_slot(p, (int)(row + o[a * npe + b]));
+                const char *blk = (const char *)(values + q * bb);
+                __builtin_prefetch(blk, 1);
+                __builtin_prefetch(blk + bb * sizeof *values - 1, 1);
+                __asm__ __volatile__("" : : "r"(blk));
+            }
+    }
+}
 void sp_pattern_free(sp_pattern *p);
 /* number of doubles of a values array: nslots (symmetric) or nnzb, times bs bs */
 size_t sp_pattern_nvalues(const sp_pattern *p);
