@@ -591,15 +591,24 @@ static size_t level_matrix_bytes(const amg_level *L)
     return b;
 }
 
-/* C(m x n) += A(m x k) B(k x n), row-major */
+/* C(m x n) += A(m x k) B(k x n), row-major (n <= 8): each row of C summed
+ * in registers over p, then stored (a load and a store per product when
+ * the compiler cannot tell C from A and B), the same operations in the
+ * same order */
 SP_INLINE void gemm_k(const double *A, const double *B, double *C, int m, int k, int n)
 {
-    for (int i = 0; i < m; i++)
+    for (int i = 0; i < m; i++) {
+        double c[8];
+        for (int j = 0; j < n; j++)
+            c[j] = C[i * n + j];
         for (int p = 0; p < k; p++) {
             double a = A[i * k + p];
             for (int j = 0; j < n; j++)
-                C[i * n + j] += a * B[p * n + j];
+                c[j] += a * B[p * n + j];
         }
+        for (int j = 0; j < n; j++)
+            C[i * n + j] = c[j];
+    }
 }
 
 /* a thread's marker array for spgemm_k: nc entries of -1 (NULL: no memory) */

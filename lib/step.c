@@ -398,16 +398,33 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
      * solve used (det(I + grad u) > 0) nor after it (a positive, finite
      * volume); the lowest failing element is the one reported */
     int retain = SP_OPT(ctx, SP_OPT_RETENTION) > 0, inv = ne;
-    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : inv) if (ne >= SP_PAR_MIN))
-    for (int e = 0; e < ne; e++) {
-        double H[9], F[9], Q[9];
-        sp_elastic_gradient(m, geom, e, s.u, H);
+    /* a tetrahedron's det(I + grad u) is its volume after the move over
+     * its volume before (x + u is affine on it), so without retention
+     * (which needs the rotation) the moved volumes (moved_flat) find both
+     * kinds of failure, and the gradient is evaluated only for the element
+     * they find: one pass over the elements fewer */
+    int by_volume = !retain && m->type == SPROUT_T4;
+    if (!by_volume) {
+        SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : inv) if (ne >= SP_PAR_MIN))
+        for (int e = 0; e < ne; e++) {
+            double H[9], F[9], Q[9];
+            sp_elastic_gradient(m, geom, e, s.u, H);
+            for (int k = 0; k < 9; k++)
+                F[k] = H[k] + (k % 4 == 0);
+            /* with retention, the step's outputs need the rotation: a
+             * deformation gradient that has none counts as inverted */
+            if (retain ? sp_polar_rotation(F, Q) != 0 : !(sp_mat3_det(F) > 0))
+                inv = e < inv ? e : inv;
+        }
+    }
+    int flat = inv < ne ? ne : moved_flat(m, s.u);
+    if (by_volume && flat < ne) {
+        double H[9], F[9];
+        sp_elastic_gradient(m, geom, flat, s.u, H);
         for (int k = 0; k < 9; k++)
             F[k] = H[k] + (k % 4 == 0);
-        /* with retention, the step's outputs need the rotation: a
-         * deformation gradient that has none counts as inverted */
-        if (retain ? sp_polar_rotation(F, Q) != 0 : !(sp_mat3_det(F) > 0))
-            inv = e < inv ? e : inv;
+        if (!(sp_mat3_det(F) > 0))
+            inv = flat; /* inverted (or non-finite), not just outgrown */
     }
     if (inv < ne) {
         double H[9], F[9];
@@ -427,7 +444,6 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
                           step, inv, det);
         goto fail;
     }
-    int flat = moved_flat(m, s.u);
     if (flat < ne) {
         double V = moved_volume(m, s.u, flat);
         if (V > 0)

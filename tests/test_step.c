@@ -353,6 +353,14 @@ static void inversion_and_retry(sprout_ctx *ctx)
     printf("inversion: %s\n", sprout_errmsg(ctx));
     CHECK(rc == SPROUT_EINVERT);
     CHECK(strstr(sprout_errmsg(ctx), "step 1: element") && strstr(sprout_errmsg(ctx), "invert"));
+    /* every element inverts (x -> -0.5 x): the lowest is named, with its
+     * det(I + grad u) = -0.125, found by the moved volumes (no retention)
+     * as by the gradients (retention, which needs the rotation) */
+    CHECK(strstr(sprout_errmsg(ctx), "element 0 would invert (det(I + grad u) = -0.125 <= 0)"));
+    sprout_option_set_number(ctx, "retention", 1);
+    CHECK(sprout_step(ctx, m, shrink_interaction, &k) == SPROUT_EINVERT);
+    CHECK(strstr(sprout_errmsg(ctx), "element 0 would invert (det(I + grad u) = -0.125 <= 0)"));
+    sprout_option_set_number(ctx, "retention", 0);
     CHECK(sprout_mesh_step_number(m) == 0);
     /* with halvings: dt/2 gives eps* = -0.75, x -> 0.25 x, accepted: two
      * sub-steps, no further halving */
