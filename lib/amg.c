@@ -1160,6 +1160,12 @@ static int bfs_order(const sp_pattern *p, int *perm)
     return pos == nv ? 0 : -1;
 }
 
+static int cmp_ll(const void *a, const void *b)
+{
+    long long x = *(const long long *)a, y = *(const long long *)b;
+    return (x > y) - (x < y);
+}
+
 /* The block matrix of sparse.h in the order perm (row i = vertex perm[i],
  * columns renumbered and sorted), with the couplings of pinned dofs
  * dropped (their diagonal entries kept). */
@@ -1175,34 +1181,62 @@ static int convert_fine(const sp_pattern *p, const double *values, const unsigne
     }
     for (int i = 0; i < nb; i++)
         inv[perm[i]] = i;
-    for (int i = 0; i < nb; i++)
-        A->rp[i + 1] = A->rp[i] + (p->rp[perm[i] + 1] - p->rp[perm[i]]);
+    int maxn = 0;
     for (int i = 0; i < nb; i++) {
-        int v = perm[i], q0 = p->rp[v], n = p->rp[v + 1] - q0, o = A->rp[i];
-        /* insertion sort of the renumbered columns (short rows) */
-        for (int t = 0; t < n; t++) {
-            int c = inv[p->ci[q0 + t]], k = o + t;
-            while (k > o && A->ci[k - 1] > c) {
-                A->ci[k] = A->ci[k - 1];
-                memcpy(A->v + (size_t)k * bb, A->v + (size_t)(k - 1) * bb, (size_t)bb * sizeof(double));
-                k--;
-            }
-            A->ci[k] = c;
-            const double *src = values + sp_pattern_slot(p, q0 + t) * bb;
-            double *blk = A->v + (size_t)k * bb;
-            int u = p->ci[q0 + t];
-            /* a block below the diagonal of symmetric storage: its transpose's */
-            int sa = sp_pattern_transposed(p, v, u) ? 1 : bs, sb = sa == bs ? 1 : bs;
-            for (int a = 0; a < bs; a++)
-                for (int b = 0; b < bs; b++) {
-                    int da = bs * v + a, db = bs * u + b;
-                    blk[a * bs + b] = pinned && da != db && (pinned[da] || pinned[db])
-                                          ? 0
-                                          : src[a * sa + b * sb];
+        int n = p->rp[perm[i] + 1] - p->rp[perm[i]];
+        A->rp[i + 1] = A->rp[i] + n;
+        maxn = n > maxn ? n : maxn;
+    }
+    int fail = 0;
+    /* rows in parallel, each sorting its renumbered columns as keys
+     * (column, place in the pattern's row) and then copying each block
+     * once to its place (a sort that moved the blocks moved ~50 of them
+     * per row) */
+    SP_PRAGMA(omp parallel num_threads(sp_team()) if (p->n >= SP_PAR_MIN) reduction(| : fail))
+    {
+        long long *key = malloc(((size_t)maxn + 1) * sizeof *key);
+        fail |= !key;
+        SP_PRAGMA(omp for schedule(static))
+        for (int i = 0; i < nb; i++) {
+            if (!key)
+                continue;
+            int v = perm[i], q0 = p->rp[v], n = p->rp[v + 1] - q0, o = A->rp[i];
+            for (int t = 0; t < n; t++)
+                key[t] = (long long)inv[p->ci[q0 + t]] << 32 | t;
+            if (n > 64)
+                qsort(key, (size_t)n, sizeof *key, cmp_ll);
+            else /* insertion sort (short rows) */
+                for (int a = 1; a < n; a++) {
+                    long long c = key[a];
+                    int b = a - 1;
+                    while (b >= 0 && key[b] > c)
+                        key[b + 1] = key[b], b--;
+                    key[b + 1] = c;
                 }
+            for (int k = 0; k < n; k++) {
+                int t = (int)(key[k] & 0xffffffff);
+                A->ci[o + k] = (int)(key[k] >> 32);
+                const double *src = values + sp_pattern_slot(p, q0 + t) * bb;
+                double *blk = A->v + (size_t)(o + k) * bb;
+                int u = p->ci[q0 + t];
+                /* a block below the diagonal of symmetric storage: its transpose's */
+                int sa = sp_pattern_transposed(p, v, u) ? 1 : bs, sb = sa == bs ? 1 : bs;
+                for (int a = 0; a < bs; a++)
+                    for (int b = 0; b < bs; b++) {
+                        int da = bs * v + a, db = bs * u + b;
+                        blk[a * bs + b] = pinned && da != db && (pinned[da] || pinned[db])
+                                              ? 0
+                                              : src[a * sa + b * sb];
+                    }
+            }
         }
+        free(key);
     }
     free(inv);
+    if (fail) {
+        bsr_free(A);
+        return -1;
+    }
     return 0;
 }
 
