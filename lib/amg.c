@@ -622,6 +622,33 @@ static int *new_marks(int nc)
 
 /* C = A B (Gustavson, two passes). Rows in parallel, each thread with its own marker array: a row's blocks
  * and their sums come out the same for any number of threads. */
+/* row I of C = A B (its pattern's places counted in C->rp), the blocks in
+ * the order the row first meets them */
+SP_INLINE void spgemm_row_k(const bsr *A, const bsr *B, bsr *C, int *mark, int I, int m, int k,
+                            int n)
+{
+    const int *rp = C->rp;
+    int pos = rp[I];
+    for (int q = A->rp[I]; q < A->rp[I + 1]; q++) {
+        int K = A->ci[q];
+        const double *a = A->v + (size_t)q * m * k;
+        for (int t = B->rp[K]; t < B->rp[K + 1]; t++) {
+            int J = B->ci[t];
+            if (mark[J] < rp[I]) {
+                mark[J] = pos;
+                C->ci[pos] = J;
+                memset(C->v + (size_t)pos * m * n, 0, (size_t)m * n * sizeof(double));
+                pos++;
+            }
+            gemm_k(a, B->v + (size_t)t * k * n, C->v + (size_t)mark[J] * m * n, m, k, n);
+        }
+    }
+}
+
+/* The kernels of the OpenMP regions below get their block sizes as
+ * constants by a dispatch inside each region: the regions are outlined
+ * before inlining, so sizes passed into them stay runtime values there,
+ * and the tiny products ran as generic loops. */
 SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n)
 {
     int nr = A->nr, nc = B->nc, fail = 0;
@@ -681,21 +708,15 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n)
         /* a thread's rows ascend, so a marker below rp[I] is an earlier row's */
         SP_PRAGMA(omp for schedule(static))
         for (int I = 0; I < nr; I++) {
-            int pos = rp[I];
-            for (int q = A->rp[I]; mark && q < A->rp[I + 1]; q++) {
-                int K = A->ci[q];
-                const double *a = A->v + (size_t)q * m * k;
-                for (int t = B->rp[K]; t < B->rp[K + 1]; t++) {
-                    int J = B->ci[t];
-                    if (mark[J] < rp[I]) {
-                        mark[J] = pos;
-                        C->ci[pos] = J;
-                        memset(C->v + (size_t)pos * m * n, 0, (size_t)m * n * sizeof(double));
-                        pos++;
-                    }
-                    gemm_k(a, B->v + (size_t)t * k * n, C->v + (size_t)mark[J] * m * n, m, k, n);
-                }
-            }
+            if (!mark)
+                continue;
+            /* the block sizes constant in the outlined region's kernels */
+            if (m == 3 && k == 3 && n == 6)
+                spgemm_row_k(A, B, C, mark, I, 3, 3, 6);
+            else if (m == 6 && k == 6 && n == 6)
+                spgemm_row_k(A, B, C, mark, I, 6, 6, 6);
+            else
+                spgemm_row_k(A, B, C, mark, I, m, k, n);
         }
         free(mark);
     }
@@ -922,6 +943,50 @@ static int pattern_transpose(const bsr *A, int **trp, int **tci)
  * transient; the live buffers hold the rows whose coarse columns span a
  * few ranges. Rows of U come out sorted. */
 #define GALERKIN_ROWS 8192
+
+/* fine row i of A P into row (its pattern's places: mk, a marker array) */
+SP_INLINE void ap_row_k(const bsr *A, const bsr *P, const int *aprp, const int *apci,
+                        double *row, int *mk, int i, int m, int n)
+{
+    int mn = m * n;
+    memset(row, 0, (size_t)(aprp[i + 1] - aprp[i]) * mn * sizeof *row);
+    for (int k = aprp[i]; k < aprp[i + 1]; k++)
+        mk[apci[k]] = k - aprp[i];
+    for (int q = A->rp[i]; q < A->rp[i + 1]; q++) {
+        const double *a = A->v + (size_t)q * m * m;
+        int K = A->ci[q];
+        for (int t = P->rp[K]; t < P->rp[K + 1]; t++)
+            gemm_k(a, P->v + (size_t)t * mn, row + (size_t)mk[P->ci[t]] * mn, m, m, n);
+    }
+}
+
+/* coarse row I of U: U(I, J) += P(i, I)^T (A P)(i, J) over ascending i, J >= I */
+SP_INLINE void ptap_row_k(const bsr *P, bsr *U, const int *aprp, const int *apci,
+                          const int *ptrp, const int *ptci, const double *const *rowp, int *mk,
+                          int I, int m, int n)
+{
+    int mn = m * n;
+    for (int q = U->rp[I]; q < U->rp[I + 1]; q++)
+        mk[U->ci[q]] = q;
+    for (int q = ptrp[I]; q < ptrp[I + 1]; q++) {
+        int i = ptci[q], t = P->rp[i];
+        while (P->ci[t] != I)
+            t++;
+        double pt[8 * 8];
+        const double *pb = P->v + (size_t)t * mn;
+        for (int a = 0; a < m; a++)
+            for (int b = 0; b < n; b++)
+                pt[b * m + a] = pb[a * n + b];
+        const double *row = rowp[i];
+        for (int k = aprp[i]; k < aprp[i + 1]; k++) {
+            int J = apci[k];
+            if (J >= I)
+                gemm_k(pt, row + (size_t)(k - aprp[i]) * mn, U->v + (size_t)mk[J] * n * n, n, m,
+                       n);
+        }
+    }
+}
+
 SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
 {
     int nr = A->nr, nc = P->nc, fail = 0, mn = m * n;
@@ -1020,19 +1085,14 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
                 fail = 1;
             SP_PRAGMA(omp for schedule(static))
             for (int r = r0; r < r1; r++) {
-                int i = rows[r];
                 if (!mk)
                     continue;
-                double *row = rowp[i];
-                memset(row, 0, (size_t)(aprp[i + 1] - aprp[i]) * mn * sizeof *row);
-                for (int k = aprp[i]; k < aprp[i + 1]; k++)
-                    mk[apci[k]] = k - aprp[i];
-                for (int q = A->rp[i]; q < A->rp[i + 1]; q++) {
-                    const double *a = A->v + (size_t)q * m * m;
-                    int K = A->ci[q];
-                    for (int t = P->rp[K]; t < P->rp[K + 1]; t++)
-                        gemm_k(a, P->v + (size_t)t * mn, row + (size_t)mk[P->ci[t]] * mn, m, m, n);
-                }
+                if (m == 3 && n == 6)
+                    ap_row_k(A, P, aprp, apci, rowp[rows[r]], mk, rows[r], 3, 6);
+                else if (m == 6 && n == 6)
+                    ap_row_k(A, P, aprp, apci, rowp[rows[r]], mk, rows[r], 6, 6);
+                else
+                    ap_row_k(A, P, aprp, apci, rowp[rows[r]], mk, rows[r], m, n);
             }
             free(mk);
         }
@@ -1046,25 +1106,15 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
             for (int I = c0; I < c1; I++) {
                 if (!mk)
                     continue;
-                for (int q = U->rp[I]; q < U->rp[I + 1]; q++)
-                    mk[U->ci[q]] = q;
-                for (int q = ptrp[I]; q < ptrp[I + 1]; q++) {
-                    int i = ptci[q], t = P->rp[i];
-                    while (P->ci[t] != I)
-                        t++;
-                    double pt[8 * 8];
-                    const double *pb = P->v + (size_t)t * mn;
-                    for (int a = 0; a < m; a++)
-                        for (int b = 0; b < n; b++)
-                            pt[b * m + a] = pb[a * n + b];
-                    const double *row = rowp[i];
-                    for (int k = aprp[i]; k < aprp[i + 1]; k++) {
-                        int J = apci[k];
-                        if (J >= I)
-                            gemm_k(pt, row + (size_t)(k - aprp[i]) * mn,
-                                   U->v + (size_t)mk[J] * n * n, n, m, n);
-                    }
-                }
+                if (m == 3 && n == 6)
+                    ptap_row_k(P, U, aprp, apci, ptrp, ptci, (const double *const *)rowp, mk, I,
+                               3, 6);
+                else if (m == 6 && n == 6)
+                    ptap_row_k(P, U, aprp, apci, ptrp, ptci, (const double *const *)rowp, mk, I,
+                               6, 6);
+                else
+                    ptap_row_k(P, U, aprp, apci, ptrp, ptci, (const double *const *)rowp, mk, I,
+                               m, n);
             }
             free(mk);
         }
@@ -2117,8 +2167,9 @@ static void permute(const sp_amg *g, const double *in, double *out, int to)
     int bs = g->lev[0].bs, nv = g->lev[0].A.nr;
     SP_PAR_FOR(g->n)
     for (int i = 0; i < nv; i++) {
-        size_t a = (size_t)bs * i, b = (size_t)bs * g->perm[i];
-        for (int k = 0; k < bs; k++) {
+        int w = bs == 3 ? 3 : bs; /* a constant for the elasticity's blocks */
+        size_t a = (size_t)w * i, b = (size_t)w * g->perm[i];
+        for (int k = 0; k < w; k++) {
             if (to)
                 out[a + k] = in[b + k];
             else
