@@ -80,19 +80,25 @@ int sp_growth_unpolarised(const sprout_mesh *m, const unsigned char *flags, int 
 {
     const double *KP = m->fields[SP_F_KPAR].v, *KP2 = m->fields[SP_F_KPAR2].v,
                  *KR = m->fields[SP_F_KPER].v;
-    int kpar2_set = m->fields[SP_F_KPAR2].was_set, n = 0;
-    for (int e = 0; e < m->ne; e++) {
+    int kpar2_set = m->fields[SP_F_KPAR2].was_set, n = 0, ne = m->ne, lo = ne;
+    /* in parallel (every element of an unpolarised model is looked at,
+     * every step until one is found): the count and the lowest */
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(+ : n) reduction(min : lo) if (ne >= SP_PAR_MIN))
+    for (int e = 0; e < ne; e++) {
         if (flags[e] & (SP_POL_P | SP_POL_Q))
             continue;
         double kpar = elem_mean(m, e, KP), kper = elem_mean(m, e, KR);
         double kpar2 = kpar2_set ? elem_mean(m, e, KP2) : kper;
         double scale = 1e-12 * (fabs(kpar) + fabs(kpar2) + fabs(kper));
         if (fabs(kpar - kper) > scale || fabs(kpar2 - kper) > scale) {
-            if (n++ == 0) {
-                *first = e;
-                k[0] = kpar, k[1] = kpar2, k[2] = kper;
-            }
+            n++;
+            lo = e < lo ? e : lo;
         }
+    }
+    if (n) {
+        *first = lo;
+        k[0] = elem_mean(m, lo, KP), k[2] = elem_mean(m, lo, KR);
+        k[1] = kpar2_set ? elem_mean(m, lo, KP2) : k[2];
     }
     return n;
 }
