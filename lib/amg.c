@@ -80,7 +80,8 @@ typedef struct amg_level {
                          product, faster than the ranges' scattered sums */
     int nparts, pstart[SP_AMG_PARTS + 1];
     int *qs;          /* 3 per row: first entry with column >= its part's start,
-                         >= the row itself, >= its part's end */
+                         >= the row itself, >= its part's end (setup only:
+                         split_single frees it once G holds the groups) */
     double *x, *b, *r;
 } amg_level;
 
@@ -620,8 +621,6 @@ static int *new_marks(int nc)
     return mark;
 }
 
-/* C = A B (Gustavson, two passes). Rows in parallel, each thread with its own marker array: a row's blocks
- * and their sums come out the same for any number of threads. */
 /* row I of C = A B (its pattern's places counted in C->rp), the blocks in
  * the order the row first meets them */
 SP_INLINE void spgemm_row_k(const bsr *A, const bsr *B, bsr *C, int *mark, int I, int m, int k,
@@ -645,10 +644,12 @@ SP_INLINE void spgemm_row_k(const bsr *A, const bsr *B, bsr *C, int *mark, int I
     }
 }
 
-/* The kernels of the OpenMP regions below get their block sizes as
- * constants by a dispatch inside each region: the regions are outlined
- * before inlining, so sizes passed into them stay runtime values there,
- * and the tiny products ran as generic loops. */
+/* C = A B (Gustavson, two passes). Rows in parallel, each thread with its own marker array: a row's blocks
+ * and their sums come out the same for any number of threads. The row
+ * kernel gets its block sizes as constants by a dispatch inside the OpenMP
+ * region (as galerkin_k's do): regions are outlined before inlining, so
+ * sizes passed into one stay runtime values there, and the tiny products
+ * ran as generic loops. */
 SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n)
 {
     int nr = A->nr, nc = B->nc, fail = 0;
@@ -1729,6 +1730,34 @@ static int transpose_single(const bsr *P, bsr *R)
     return 0;
 }
 
+typedef double v2d __attribute__((vector_size(16)));
+typedef float v2f __attribute__((vector_size(8)));
+
+/* y_J += P(i, J)^T x_i for one br x bc block; level 0 of the elasticity's
+ * (3 x 6) with the six sums as a vector of four and one of two, the same
+ * operations in the same order */
+SP_INLINE void restrict_block(const float *blk, const double *xi, double *yj, int br, int bc)
+{
+    if (br == 3 && bc == 6) {
+        v4d lo;
+        v2d hi;
+        memcpy(&lo, yj, sizeof lo);
+        memcpy(&hi, yj + 4, sizeof hi);
+        for (int k = 0; k < 3; k++) {
+            v2f h;
+            memcpy(&h, blk + 6 * k + 4, sizeof h);
+            lo += load4(blk + 6 * k) * xi[k];
+            hi += __builtin_convertvector(h, v2d) * xi[k];
+        }
+        memcpy(yj, &lo, sizeof lo);
+        memcpy(yj + 4, &hi, sizeof hi);
+        return;
+    }
+    for (int a = 0; a < bc; a++)
+        for (int k = 0; k < br; k++)
+            yj[a] += (double)blk[k * bc + a] * xi[k];
+}
+
 /* y = P^T x for coarse rows [c0, c1) from the fine rows rows[0..nrows) */
 SP_INLINE void restrict_range(const bsr *P, const double *x, double *y, int c0, int c1,
                               const int *rows, int nrows, int br, int bc)
@@ -1741,45 +1770,7 @@ SP_INLINE void restrict_range(const bsr *P, const double *x, double *y, int c0, 
             int J = P->ci[t];
             if (J < c0 || J >= c1)
                 continue;
-            const float *blk = P->f + (size_t)t * br * bc;
-            double *yj = y + (size_t)J * bc;
-            for (int a = 0; a < bc; a++)
-                for (int k = 0; k < br; k++)
-                    yj[a] += (double)blk[k * bc + a] * xi[k];
-        }
-    }
-}
-
-typedef double v2d __attribute__((vector_size(16)));
-typedef float v2f __attribute__((vector_size(8)));
-
-/* restrict_range for level 0 of the elasticity (3x6 blocks), each coarse
- * row's six sums as a vector of four and one of two */
-SP_INLINE void restrict_range36(const bsr *P, const double *x, double *y, int c0, int c1,
-                                const int *rows, int nrows)
-{
-    memset(y + (size_t)c0 * 6, 0, (size_t)(c1 - c0) * 6 * sizeof *y);
-    for (int r = 0; r < nrows; r++) {
-        int i = rows[r];
-        const double *xi = x + (size_t)i * 3;
-        for (int t = P->rp[i]; t < P->rp[i + 1]; t++) {
-            int J = P->ci[t];
-            if (J < c0 || J >= c1)
-                continue;
-            const float *blk = P->f + (size_t)t * 18;
-            double *yj = y + (size_t)J * 6;
-            v4d lo;
-            v2d hi;
-            memcpy(&lo, yj, sizeof lo);
-            memcpy(&hi, yj + 4, sizeof hi);
-            for (int k = 0; k < 3; k++) {
-                v2f h;
-                memcpy(&h, blk + 6 * k + 4, sizeof h);
-                lo += load4(blk + 6 * k) * xi[k];
-                hi += __builtin_convertvector(h, v2d) * xi[k];
-            }
-            memcpy(yj, &lo, sizeof lo);
-            memcpy(yj + 4, &hi, sizeof hi);
+            restrict_block(P->f + (size_t)t * br * bc, xi, y + (size_t)J * bc, br, bc);
         }
     }
 }
@@ -1797,7 +1788,7 @@ static void restrict_to(const amg_level *L, const double *x, double *y)
         int c0 = L->rc[k], c1 = L->rc[k + 1], n = L->rstart[k + 1] - L->rstart[k];
         const int *rows = L->rrows + L->rstart[k];
         if (br == 3 && bc == 6)
-            restrict_range36(P, x, y, c0, c1, rows, n);
+            restrict_range(P, x, y, c0, c1, rows, n, 3, 6);
         else if (br == 6 && bc == 6)
             restrict_range(P, x, y, c0, c1, rows, n, 6, 6);
         else if (br == 1 && bc == 1)

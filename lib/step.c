@@ -165,6 +165,15 @@ static int moved_flat(const sprout_mesh *m, const double *u)
     return flat;
 }
 
+/* element e's displacement gradient H and deformation gradient F = I + H */
+static void deformation(const sprout_mesh *m, const sp_geom *geom, const double *u, int e,
+                        double H[9], double F[9])
+{
+    sp_elastic_gradient(m, geom, e, u, H);
+    for (int k = 0; k < 9; k++)
+        F[k] = H[k] + (k % 4 == 0);
+}
+
 /* The outputs of a step that succeeds, written into the mesh before the
  * move (on the geometry of the solve), element by element: the polarity
  * frame, growth tensor and target strains again (the same inputs and code
@@ -187,9 +196,7 @@ static double commit_outputs(const sp_growth_src *gs, sprout_mesh *m, const sp_g
         double H[9], F[9], Q[9], R[9], pe[3], qe[3], Ge[9], eps_e[9 * SP_MAXQ];
         double growth[9], rrate[9], vort[3];
         sp_growth_of(gs, e, pe, qe, Ge, eps_e);
-        sp_elastic_gradient(m, geom, e, u, H);
-        for (int k = 0; k < 9; k++)
-            F[k] = H[k] + (k % 4 == 0);
+        deformation(m, geom, u, e, H, F);
         /* the rotation that carries retained strain with the tissue is only
          * needed when strain is retained (the step checked that it exists) */
         if (retain)
@@ -408,9 +415,7 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
         SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : inv) if (ne >= SP_PAR_MIN))
         for (int e = 0; e < ne; e++) {
             double H[9], F[9], Q[9];
-            sp_elastic_gradient(m, geom, e, s.u, H);
-            for (int k = 0; k < 9; k++)
-                F[k] = H[k] + (k % 4 == 0);
+            deformation(m, geom, s.u, e, H, F);
             /* with retention, the step's outputs need the rotation: a
              * deformation gradient that has none counts as inverted */
             if (retain ? sp_polar_rotation(F, Q) != 0 : !(sp_mat3_det(F) > 0))
@@ -420,17 +425,13 @@ static int step_once(sprout_ctx *ctx, sprout_mesh *m, sprout_interaction_fn fn, 
     int flat = inv < ne ? ne : moved_flat(m, s.u);
     if (by_volume && flat < ne) {
         double H[9], F[9];
-        sp_elastic_gradient(m, geom, flat, s.u, H);
-        for (int k = 0; k < 9; k++)
-            F[k] = H[k] + (k % 4 == 0);
+        deformation(m, geom, s.u, flat, H, F);
         if (!(sp_mat3_det(F) > 0))
             inv = flat; /* inverted (or non-finite), not just outgrown */
     }
     if (inv < ne) {
         double H[9], F[9];
-        sp_elastic_gradient(m, geom, inv, s.u, H);
-        for (int k = 0; k < 9; k++)
-            F[k] = H[k] + (k % 4 == 0);
+        deformation(m, geom, s.u, inv, H, F);
         double det = sp_mat3_det(F);
         if (isnan(det))
             rc = sp_error(ctx, SPROUT_ENAN,
