@@ -134,6 +134,55 @@ done:
     return rc;
 }
 
+/* the vertices of v's elements (incidence ie[ip[v]..ip[v+1])), each once,
+ * ascending, into out; mark has nv entries, none equal to v on entry.
+ * Returns their number, or max + 1 when there are more than max (the rest
+ * not kept). */
+static int row_of(const sprout_mesh *m, const int *ip, const int *ie, int v, int *mark, int *out,
+                  int max)
+{
+    int npe = m->type, k = 0;
+    for (int q = ip[v]; q < ip[v + 1]; q++) {
+        const int *c = &m->conn[(size_t)npe * ie[q]];
+        for (int a = 0; a < npe; a++) {
+            int u = c[a];
+            if (mark[u] == v)
+                continue;
+            mark[u] = v;
+            if (k == max)
+                return max + 1;
+            out[k++] = u;
+        }
+    }
+    if (k > 32) {
+        qsort(out, (size_t)k, sizeof *out, cmp_int);
+        return k;
+    }
+    for (int i = 1; i < k; i++) { /* rows are short: insertion */
+        int u = out[i], j = i;
+        for (; j > 0 && out[j - 1] > u; j--)
+            out[j] = out[j - 1];
+        out[j] = u;
+    }
+    return k;
+}
+
+/* the place of column u in a sorted row of n */
+static int row_find(const int *row, int n, int u)
+{
+    int lo = 0, hi = n; /* row[lo..hi) may hold u */
+    while (hi - lo > 8) {
+        int mid = lo + (hi - lo) / 2;
+        if (row[mid] <= u)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    while (row[lo] != u)
+        lo++;
+    return lo;
+}
+
 int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *p)
 {
     int rc = SPROUT_OK;
@@ -144,91 +193,123 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
     p->n = bs * nv;
     p->npe = npe;
     p->ne = ne;
-    /* neighbours of each vertex (itself included), as CSR: count, fill,
-     * sort, unique */
-    int *cnt = calloc((size_t)nv + 1, sizeof *cnt);
-    int *start = NULL, *nb = NULL;
-    if (!cnt)
+    /* each vertex's elements, ascending (CSR; ne npe fits an int: the
+     * mesh's element limit) */
+    int *ip = calloc((size_t)nv + 1, sizeof *ip);
+    int *ie = malloc(((size_t)ne * npe + 1) * sizeof *ie);
+    if (!ip || !ie)
         goto oom;
+    for (size_t k = 0; k < (size_t)ne * npe; k++)
+        ip[m->conn[k] + 1]++;
+    for (int v = 0; v < nv; v++)
+        ip[v + 1] += ip[v];
     for (int e = 0; e < ne; e++)
         for (int a = 0; a < npe; a++)
-            cnt[m->conn[npe * e + a]] += npe;
-    start = malloc(((size_t)nv + 1) * sizeof *start);
-    if (!start)
-        goto oom;
-    start[0] = 0;
-    for (int v = 0; v < nv; v++) {
-        if ((long long)start[v] + cnt[v] > 2000000000LL) {
-            rc = sp_error(ctx, SPROUT_ENOMEM, "matrix too large (mesh of %d elements)", ne);
-            goto done;
-        }
-        start[v + 1] = start[v] + cnt[v];
-    }
-    nb = malloc((size_t)(start[nv] > 0 ? start[nv] : 1) * sizeof *nb);
+            ie[ip[m->conn[(size_t)npe * e + a]]++] = e;
+    for (int v = nv; v > 0; v--)
+        ip[v] = ip[v - 1];
+    ip[0] = 0;
     p->rp = malloc(((size_t)nv + 1) * sizeof *p->rp);
     p->dpos = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *p->dpos);
-    if (!nb || !p->rp || !p->dpos)
+    if (!p->rp || !p->dpos)
         goto oom;
-    memset(cnt, 0, (size_t)nv * sizeof *cnt);
-    for (int e = 0; e < ne; e++)
-        for (int a = 0; a < npe; a++) {
-            int va = m->conn[npe * e + a];
-            for (int b = 0; b < npe; b++)
-                nb[start[va] + cnt[va]++] = m->conn[npe * e + b];
+    /* each vertex's neighbours (itself included), counted, then (once the
+     * rows have their places) stored: in parallel, each thread with a
+     * mark per vertex (the row being made) and a row's buffer */
+    int wide = nv, nomem = 0, longest = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(min : wide) reduction(max : longest) reduction(|| : nomem) if (ne >= SP_PAR_MIN))
+        {
+            int *mark = malloc(((size_t)nv + 1) * sizeof *mark);
+            int *row = malloc((SP_PATTERN_MAX_ROW + 1) * sizeof *row);
+            int ok = mark && row;
+            nomem = nomem || !ok;
+            for (int v = 0; ok && v < nv; v++)
+                mark[v] = -1;
+            SP_PRAGMA(omp for schedule(static, 1024))
+            for (int v = 0; v < nv; v++) {
+                if (!ok)
+                    continue;
+                int k = row_of(m, ip, ie, v, mark, row, SP_PATTERN_MAX_ROW);
+                if (k > SP_PATTERN_MAX_ROW) {
+                    wide = v < wide ? v : wide;
+                } else if (pass == 0) {
+                    p->rp[v + 1] = k;
+                    longest = k > longest ? k : longest;
+                } else {
+                    memcpy(p->ci + p->rp[v], row, (size_t)k * sizeof *row);
+                    int d = 0;
+                    while (d < k && row[d] != v)
+                        d++;
+                    p->dpos[v] = d < k ? p->rp[v] + d : -1;
+                }
+            }
+            free(mark);
+            free(row);
         }
-    long long nnzb = 0;
-    p->rp[0] = 0;
-    for (int v = 0; v < nv; v++) {
-        int *l = nb + start[v], n = cnt[v], k = 0;
-        qsort(l, (size_t)n, sizeof *l, cmp_int);
-        for (int i = 0; i < n; i++)
-            if (k == 0 || l[i] != l[k - 1])
-                l[k++] = l[i];
-        cnt[v] = k;
-        if (k > SP_PATTERN_MAX_ROW) {
-            rc = sp_error(ctx, SPROUT_EINVAL,
-                          "vertex %d has %d neighbours (itself included), more than the %d a "
-                          "matrix row may have",
-                          v, k, SP_PATTERN_MAX_ROW);
+        if (pass > 0 || nomem || wide < nv)
+            break;
+        long long nnzb = 0;
+        p->rp[0] = 0;
+        for (int v = 0; v < nv; v++) {
+            nnzb += p->rp[v + 1];
+            p->rp[v + 1] = (int)(nnzb < INT_MAX ? nnzb : INT_MAX);
+        }
+        if (nnzb * bs * bs > 2000000000LL) {
+            rc = sp_error(ctx, SPROUT_ENOMEM, "matrix too large (%lld nonzeros)",
+                          nnzb * bs * bs);
             goto done;
         }
-        nnzb += k;
-        p->rp[v + 1] = (int)nnzb;
+        p->nnzb = (int)nnzb;
+        p->ci = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *p->ci);
+        if (!p->ci)
+            goto oom;
     }
-    if (nnzb * bs * bs > 2000000000LL) {
-        rc = sp_error(ctx, SPROUT_ENOMEM, "matrix too large (%lld nonzeros)", nnzb * bs * bs);
+    if (nomem)
+        goto oom;
+    if (wide < nv) {
+        int k = 0;
+        for (int q = ip[wide]; q < ip[wide + 1]; q++) /* how many: said in the message */
+            k += npe;
+        int *mark = malloc(((size_t)nv + 1) * sizeof *mark), *row = malloc((size_t)k * sizeof *row);
+        if (!mark || !row) {
+            free(mark);
+            free(row);
+            goto oom;
+        }
+        for (int v = 0; v < nv; v++)
+            mark[v] = -1;
+        k = row_of(m, ip, ie, wide, mark, row, k);
+        free(mark);
+        free(row);
+        rc = sp_error(ctx, SPROUT_EINVAL,
+                      "vertex %d has %d neighbours (itself included), more than the %d a "
+                      "matrix row may have",
+                      wide, k, SP_PATTERN_MAX_ROW);
         goto done;
     }
-    p->nnzb = (int)nnzb;
-    p->ci = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *p->ci);
-    int longest = 0;
-    for (int v = 0; v < nv; v++)
-        longest = cnt[v] > longest ? cnt[v] : longest;
+    free(ie);
+    ie = NULL;
     size_t noffs = (size_t)(ne > 0 ? ne : 1) * npe * npe;
     if (longest <= 256)
         p->offs8 = malloc(noffs);
     else
         p->offs = malloc(noffs * sizeof *p->offs);
-    if (!p->ci || (!p->offs && !p->offs8))
+    if (!p->offs && !p->offs8)
         goto oom;
-    for (int v = 0; v < nv; v++) {
-        memcpy(p->ci + p->rp[v], nb + start[v], (size_t)cnt[v] * sizeof *p->ci);
-        int *hit = bsearch(&v, p->ci + p->rp[v], (size_t)cnt[v], sizeof(int), cmp_int);
-        p->dpos[v] = hit ? (int)(hit - p->ci) : -1;
-    }
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (ne >= SP_PAR_MIN))
     for (int e = 0; e < ne; e++)
         for (int a = 0; a < npe; a++) {
-            int va = m->conn[npe * e + a];
+            int va = m->conn[(size_t)npe * e + a];
             const int *row = p->ci + p->rp[va];
+            int len = p->rp[va + 1] - p->rp[va];
             for (int b = 0; b < npe; b++) {
-                int vb = m->conn[npe * e + b];
-                int *hit = bsearch(&vb, row, (size_t)(p->rp[va + 1] - p->rp[va]), sizeof(int),
-                                   cmp_int);
+                int at = row_find(row, len, m->conn[(size_t)npe * e + b]);
                 size_t k = ((size_t)e * npe + a) * npe + b;
                 if (p->offs8)
-                    p->offs8[k] = (uint8_t)(hit - row);
+                    p->offs8[k] = (uint8_t)at;
                 else
-                    p->offs[k] = (uint16_t)(hit - row);
+                    p->offs[k] = (uint16_t)at;
             }
         }
     if (colour_chunks(m, p))
@@ -237,9 +318,8 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
 oom:
     rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory building the sparsity pattern");
 done:
-    free(cnt);
-    free(start);
-    free(nb);
+    free(ip);
+    free(ie);
     if (rc)
         sp_pattern_free(p);
     return rc;

@@ -34,4 +34,21 @@ for _, storage in ipairs { "full", "symmetric" } do
   end
 end
 sprout.options { matrix_storage = "full", growth_mode = "exponential" }
+
+-- A hub past the row limit (65535 blocks, the element -> block map's two
+-- bytes): 33,000 prisms, whose hub vertices have 66,002 neighbours each.
+-- The step is refused, naming the lowest such vertex and its count.
+local W = 33000
+local wx, wt = { 0, 0, 0 }, {}
+for k = 0, W - 1 do
+  local a = 2 * math.pi * k / W
+  wx[#wx + 1], wx[#wx + 2], wx[#wx + 3] = math.cos(a), math.sin(a), 0
+  wt[#wt + 1], wt[#wt + 2], wt[#wt + 3] = 1, 2 + k, 2 + (k + 1) % W
+end
+local wide = sprout.extrude { xyz = wx, triangles = wt, thickness = 0.1 }
+local ok, err = pcall(function() wide:step(function(m) m:growth(0.2, 0.2, 0.2) end) end)
+print("hub of " .. W .. " prisms: " .. tostring(err))
+check(not ok and tostring(err):find("vertex 0 has 66002 neighbours %(itself included%), more " ..
+  "than the 65535 a matrix row may have"), "the wide row was not refused as such: " .. tostring(err))
+check(wide:nvertices() == 2 * (W + 1), "the refused step changed the mesh")
 if failures > 0 then error(failures .. " check(s) failed") end
