@@ -150,14 +150,22 @@ static void bsr_apply(const bsr *A, const double *x, double *y, int add)
 }
 
 /* The 3x3 and 6x6 blocks in vectors of 4 and 8 doubles (GCC/Clang vector
- * extensions: SIMD where the target has it, pairs or scalars where not):
- * row i of a block is read as a vector from its first float, the floats
- * past the row's end (the next row's, or the padding to_single leaves
- * after the last block) multiplied by the zero lanes of x */
+ * extensions) where the target has 256-bit vectors (AVX): row i of a
+ * block is read as a vector from its first float, the floats past the
+ * row's end (the next row's, or the padding to_single leaves after the
+ * last block) multiplied by the zero lanes of x. Without AVX (x86-64's
+ * baseline, a portable build) the compiler would split such vectors
+ * into pieces through memory (the V-cycle ran 3x slower): there the same
+ * lanes are pairs of doubles, summed in the same order. */
+typedef double v2d __attribute__((vector_size(16)));
+typedef float v2f __attribute__((vector_size(8)));
+#if defined(__AVX__)
+#define SP_WIDE_VECTORS 1
 typedef double v4d __attribute__((vector_size(32)));
 typedef float v4f __attribute__((vector_size(16)));
 typedef double v8d __attribute__((vector_size(64)));
 typedef float v8f __attribute__((vector_size(32)));
+#endif
 #define SP_BSR_PAD 8 /* floats after the last block, read as zero lanes */
 
 /* The V-cycle runs on single-precision copies of the hierarchy's matrices
@@ -207,6 +215,14 @@ static int to_single(bsr *a)
     return 0;
 }
 
+SP_INLINE v2d load2(const float *p)
+{
+    v2f f;
+    memcpy(&f, p, sizeof f);
+    return __builtin_convertvector(f, v2d);
+}
+
+#ifdef SP_WIDE_VECTORS
 SP_INLINE v4d load4(const float *p)
 {
     v4f f;
@@ -250,6 +266,45 @@ SP_INLINE void row_sub6(const bsr *A, int q0, int q1, const double *x, double *s
     for (int i = 0; i < 6; i++)
         s[i] -= ((a[i][0] + a[i][1]) + (a[i][2] + a[i][3])) + (a[i][4] + a[i][5]);
 }
+#else
+SP_INLINE void row_sub3(const bsr *A, int q0, int q1, const double *x, double *s)
+{
+    v2d a0 = {0, 0}, a1 = a0, a2 = a0;
+    double b0 = 0, b1 = 0, b2 = 0;
+    for (int q = q0; q < q1; q++) {
+        const float *blk = A->f + (size_t)q * 9;
+        const double *xj = x + (size_t)A->ci[q] * 3;
+        v2d xv = {xj[0], xj[1]};
+        a0 += load2(blk) * xv;
+        b0 += (double)blk[2] * xj[2];
+        a1 += load2(blk + 3) * xv;
+        b1 += (double)blk[5] * xj[2];
+        a2 += load2(blk + 6) * xv;
+        b2 += (double)blk[8] * xj[2];
+    }
+    s[0] -= a0[0] + a0[1] + b0;
+    s[1] -= a1[0] + a1[1] + b1;
+    s[2] -= a2[0] + a2[1] + b2;
+}
+
+SP_INLINE void row_sub6(const bsr *A, int q0, int q1, const double *x, double *s)
+{
+    v2d a[6][3] = {{{0}}};
+    for (int q = q0; q < q1; q++) {
+        const float *blk = A->f + (size_t)q * 36;
+        const double *xj = x + (size_t)A->ci[q] * 6;
+        v2d x0 = {xj[0], xj[1]}, x1 = {xj[2], xj[3]}, x2 = {xj[4], xj[5]};
+        for (int i = 0; i < 6; i++) {
+            a[i][0] += load2(blk + 6 * i) * x0;
+            a[i][1] += load2(blk + 6 * i + 2) * x1;
+            a[i][2] += load2(blk + 6 * i + 4) * x2;
+        }
+    }
+    for (int i = 0; i < 6; i++)
+        s[i] -= ((a[i][0][0] + a[i][0][1]) + (a[i][1][0] + a[i][1][1])) +
+                (a[i][2][0] + a[i][2][1]);
+}
+#endif
 
 /* s -= A_q x_J over the entries [q0, q1) of a row */
 SP_INLINE void row_sub(const bsr *A, int q0, int q1, const double *x, double *s, int bs)
@@ -1730,27 +1785,31 @@ static int transpose_single(const bsr *P, bsr *R)
     return 0;
 }
 
-typedef double v2d __attribute__((vector_size(16)));
-typedef float v2f __attribute__((vector_size(8)));
-
 /* y_J += P(i, J)^T x_i for one br x bc block; level 0 of the elasticity's
  * (3 x 6) with the six sums as a vector of four and one of two, the same
  * operations in the same order */
 SP_INLINE void restrict_block(const float *blk, const double *xi, double *yj, int br, int bc)
 {
     if (br == 3 && bc == 6) {
+#ifdef SP_WIDE_VECTORS
         v4d lo;
         v2d hi;
         memcpy(&lo, yj, sizeof lo);
         memcpy(&hi, yj + 4, sizeof hi);
         for (int k = 0; k < 3; k++) {
-            v2f h;
-            memcpy(&h, blk + 6 * k + 4, sizeof h);
             lo += load4(blk + 6 * k) * xi[k];
-            hi += __builtin_convertvector(h, v2d) * xi[k];
+            hi += load2(blk + 6 * k + 4) * xi[k];
         }
         memcpy(yj, &lo, sizeof lo);
         memcpy(yj + 4, &hi, sizeof hi);
+#else
+        v2d y[3];
+        memcpy(y, yj, sizeof y);
+        for (int k = 0; k < 3; k++)
+            for (int h = 0; h < 3; h++)
+                y[h] += load2(blk + 6 * k + 2 * h) * xi[k];
+        memcpy(yj, y, sizeof y);
+#endif
         return;
     }
     for (int a = 0; a < bc; a++)
