@@ -112,7 +112,12 @@ int sprout_version_number(void);
  * without PETSc, where these functions do nothing). sprout_mpi_finalize
  * finalises what sprout initialised; with failed nonzero and more than
  * one rank it aborts all ranks instead (the others may be waiting for
- * this one). Only rank 0 writes a run's files and stage lines. */
+ * this one). Only rank 0 writes a run's files and stage lines.
+ * With glibc, sprout_mpi_init also puts back malloc's defaults for mmap
+ * and trimming (M_MMAP_MAX 65536, M_TRIM_THRESHOLD 128 KiB), which
+ * Debian's PETSc turns off as it loads (its SuperLU_DIST's CombBLAS):
+ * without them freed arrays stay resident and a run's peak memory is
+ * about a third higher. */
 int sprout_mpi_init(void);
 int sprout_mpi_rank(void);
 int sprout_mpi_size(void);

@@ -36,6 +36,9 @@
 #include "solver_petsc.h"
 
 #ifdef SPROUT_PETSC
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <mpi.h>
 #include <petscksp.h>
 
@@ -549,6 +552,16 @@ static int launched_by_mpi(void)
 
 int sprout_mpi_init(void)
 {
+#ifdef __GLIBC__
+    /* Debian's PETSc links SuperLU_DIST, whose CombBLAS code turns off
+     * glibc malloc's use of mmap and its trimming as the library loads
+     * (mallopt(M_MMAP_MAX, 0), mallopt(M_TRIM_THRESHOLD, -1)): every large
+     * array then comes from the heap, and the heap holds what is freed,
+     * which raised the peak memory of a run 1.35x (266,491-vertex sphere,
+     * one step) over a build without PETSc. glibc's defaults back. */
+    mallopt(M_MMAP_MAX, 65536);
+    mallopt(M_TRIM_THRESHOLD, 128 * 1024);
+#endif
     PetscBool init = PETSC_FALSE;
     PetscInitialized(&init);
     if (init || !launched_by_mpi())

@@ -1,7 +1,8 @@
 # The PETSc backend's tests (tests/petsc/). In a build with -DSPROUT_PETSC=ON:
 # 2-rank runs of fig06b (elastic), fig10d (diffusion and elastic) and the
 # refining fig13a_kpar against the serial run; the same on 1 rank; the
-# replica check; PETSc options. In a build without it: the refusal.
+# replica check; PETSc options; freed memory returned (malloc_release.lua).
+# In a build without it: the refusal, and freed memory returned.
 set(PT ${CMAKE_CURRENT_SOURCE_DIR}/petsc)
 set(PW ${CMAKE_CURRENT_BINARY_DIR}/petsc)
 if(SPROUT_PETSC)
@@ -22,8 +23,21 @@ if(SPROUT_PETSC)
   add_test(NAME petsc_options COMMAND bash ${PT}/options.sh $<TARGET_FILE:sprout_cli>
            ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR}/models/fig06b_sphere_r2.lua ${PW}/options)
   set_tests_properties(petsc_diverge petsc_options PROPERTIES TIMEOUT 300 LABELS petsc)
+  # malloc's mmap and trimming, which Debian's PETSc turns off, back on
+  # (glibc's malloc: not under the sanitizers, whose allocator holds freed
+  # memory in quarantine)
+  if(NOT SPROUT_SANITIZE)
+    add_test(NAME petsc_malloc_release COMMAND $<TARGET_FILE:sprout_cli> script
+             ${PT}/malloc_release.lua)
+    set_tests_properties(petsc_malloc_release PROPERTIES TIMEOUT 60 LABELS petsc)
+  endif()
 else()
   add_test(NAME no_petsc COMMAND bash ${PT}/no_petsc.sh $<TARGET_FILE:sprout_cli>
            ${PROJECT_SOURCE_DIR}/models/fig06b_sphere_r2.lua)
   set_tests_properties(no_petsc PROPERTIES TIMEOUT 60)
+  if(NOT SPROUT_SANITIZE)
+    add_test(NAME malloc_release COMMAND $<TARGET_FILE:sprout_cli> script
+             ${PT}/malloc_release.lua)
+    set_tests_properties(malloc_release PROPERTIES TIMEOUT 60)
+  endif()
 endif()
