@@ -8,7 +8,9 @@
 #   (BUILD_PETSC: a build with -DSPROUT_PETSC=ON, default build-petsc)
 # Environment: AMG_METHODS (default "sprout gamg hypre"; BoomerAMG's solve
 # at 10^6 vertices would take hours), AMG_CSV (default
-# bench/results/amg_compare.csv).
+# bench/results/amg_compare.csv), AMG_RANKS2_RES (the resolution of the
+# 2-rank runs, default the largest; 0: none: at 10^6 vertices two
+# replicas of the model do not fit in 24 GB).
 # Writes AMG_CSV and prints it as a markdown table.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,8 +30,9 @@ for spec in "${SPECS[@]}"; do
     done
   done
 done
-last=$r
+last=${AMG_RANKS2_RES:-$r}
 for nu in 0.3 0.45; do
+  [ "$last" != 0 ] || break
   mpirun --allow-run-as-root --oversubscribe -n 2 "$B/sprout" script bench/amg_compare.lua "$last" "$nu" gamg "$REPS" 2 |
     tee -a "$csv"
 done
