@@ -8,13 +8,17 @@ local failures = 0
 local function check(c, msg)
   if not c then failures = failures + 1; io.stderr:write("FAIL: ", msg, "\n") end
 end
-local N = 300
-local xyz, tri = { 0, 0, 0 }, {}
-for k = 0, N - 1 do
-  local a = 2 * math.pi * k / N
-  xyz[#xyz + 1], xyz[#xyz + 2], xyz[#xyz + 3] = math.cos(a), math.sin(a), 0
-  tri[#tri + 1], tri[#tri + 2], tri[#tri + 3] = 1, 2 + k, 2 + (k + 1) % N
+-- a fan of N triangles around the origin (vertex 1) in the unit disc
+local function fan(N)
+  local xyz, tri = { 0, 0, 0 }, {}
+  for k = 0, N - 1 do
+    local a = 2 * math.pi * k / N
+    xyz[#xyz + 1], xyz[#xyz + 2], xyz[#xyz + 3] = math.cos(a), math.sin(a), 0
+    tri[#tri + 1], tri[#tri + 2], tri[#tri + 3] = 1, 2 + k, 2 + (k + 1) % N
+  end
+  return xyz, tri
 end
+local xyz, tri = fan(300)
 local k, dt = 0.2, 0.1
 for _, storage in ipairs { "full", "symmetric" } do
   for _, make in ipairs {
@@ -39,12 +43,7 @@ sprout.options { matrix_storage = "full", growth_mode = "exponential" }
 -- bytes): 33,000 prisms, whose hub vertices have 66,002 neighbours each.
 -- The step is refused, naming the lowest such vertex and its count.
 local W = 33000
-local wx, wt = { 0, 0, 0 }, {}
-for k = 0, W - 1 do
-  local a = 2 * math.pi * k / W
-  wx[#wx + 1], wx[#wx + 2], wx[#wx + 3] = math.cos(a), math.sin(a), 0
-  wt[#wt + 1], wt[#wt + 2], wt[#wt + 3] = 1, 2 + k, 2 + (k + 1) % W
-end
+local wx, wt = fan(W)
 local wide = sprout.extrude { xyz = wx, triangles = wt, thickness = 0.1 }
 local ok, err = pcall(function() wide:step(function(m) m:growth(0.2, 0.2, 0.2) end) end)
 print("hub of " .. W .. " prisms: " .. tostring(err))
