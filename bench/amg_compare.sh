@@ -19,6 +19,11 @@ shift $(( $# >= 1 ? 1 : 0 ))
 SPECS=("$@")
 [ ${#SPECS[@]} -gt 0 ] || SPECS=(11:3 22:1)
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
+# a portable build (SPROUT_NATIVE=OFF) measures another program: say so
+if grep -q '^SPROUT_NATIVE:BOOL=OFF' "$B/CMakeCache.txt" 2>/dev/null; then
+  echo "amg_compare.sh: $B is a portable build (SPROUT_NATIVE=OFF); the comparison in" \
+    "bench/README.md is of a build for this machine (make test-petsc)" >&2
+fi
 csv=${AMG_CSV:-bench/results/amg_compare.csv}
 read -r -a METHODS <<< "${AMG_METHODS:-sprout gamg hypre}"
 echo "method,ranks,resolution,vertices,nu,setup_s,iterations,solve_s,solver_mib,peak_mib" > "$csv"
