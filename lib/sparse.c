@@ -134,10 +134,9 @@ done:
     return rc;
 }
 
-/* the vertices of v's elements (incidence ie[ip[v]..ip[v+1])), each once,
- * ascending, into out; mark has nv entries, none equal to v on entry.
- * Returns their number, or max + 1 when there are more than max (the rest
- * not kept). */
+/* the vertices of v's elements (incidence ie[ip[v]..ip[v+1])), each once:
+ * their number, and when it is at most max, the vertices ascending in
+ * out; mark has nv entries, none equal to v on entry */
 static int row_of(const sprout_mesh *m, const int *ip, const int *ie, int v, int *mark, int *out,
                   int max)
 {
@@ -149,11 +148,13 @@ static int row_of(const sprout_mesh *m, const int *ip, const int *ie, int v, int
             if (mark[u] == v)
                 continue;
             mark[u] = v;
-            if (k == max)
-                return max + 1;
-            out[k++] = u;
+            if (k < max)
+                out[k] = u;
+            k++;
         }
     }
+    if (k > max)
+        return k;
     if (k > 32) {
         qsort(out, (size_t)k, sizeof *out, cmp_int);
         return k;
@@ -165,6 +166,43 @@ static int row_of(const sprout_mesh *m, const int *ip, const int *ie, int v, int
         out[j] = u;
     }
     return k;
+}
+
+/* Every vertex's neighbours (itself included), in parallel, each thread
+ * with a mark per vertex (the row being made) and a row's buffer: pass 0
+ * counts them into rp[v + 1]; pass 1 (rp made) stores them, ascending,
+ * into ci from rp[v], and sets dpos. -1: out of memory. */
+static int neighbour_pass(const sprout_mesh *m, const int *ip, const int *ie, sp_pattern *p,
+                          int pass)
+{
+    int nv = m->nv, nomem = 0;
+    SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(|| : nomem) if (m->ne >= SP_PAR_MIN))
+    {
+        int *mark = malloc(((size_t)nv + 1) * sizeof *mark);
+        int *row = malloc((SP_PATTERN_MAX_ROW + 1) * sizeof *row);
+        int ok = mark && row;
+        nomem = !ok;
+        for (int v = 0; ok && v < nv; v++)
+            mark[v] = -1;
+        SP_PRAGMA(omp for schedule(static, 1024))
+        for (int v = 0; v < nv; v++) {
+            if (!ok)
+                continue;
+            int k = row_of(m, ip, ie, v, mark, row, SP_PATTERN_MAX_ROW);
+            if (pass == 0) {
+                p->rp[v + 1] = k;
+                continue;
+            }
+            memcpy(p->ci + p->rp[v], row, (size_t)k * sizeof *row);
+            int d = 0;
+            while (d < k && row[d] != v)
+                d++;
+            p->dpos[v] = d < k ? p->rp[v] + d : -1;
+        }
+        free(mark);
+        free(row);
+    }
+    return nomem ? -1 : 0;
 }
 
 /* the place of column u in a sorted row of n */
@@ -213,81 +251,33 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
     p->dpos = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *p->dpos);
     if (!p->rp || !p->dpos)
         goto oom;
-    /* each vertex's neighbours (itself included), counted, then (once the
-     * rows have their places) stored: in parallel, each thread with a
-     * mark per vertex (the row being made) and a row's buffer */
-    int wide = nv, nomem = 0, longest = 0;
-    for (int pass = 0; pass < 2; pass++) {
-        SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(min : wide) reduction(max : longest) reduction(|| : nomem) if (ne >= SP_PAR_MIN))
-        {
-            int *mark = malloc(((size_t)nv + 1) * sizeof *mark);
-            int *row = malloc((SP_PATTERN_MAX_ROW + 1) * sizeof *row);
-            int ok = mark && row;
-            nomem = nomem || !ok;
-            for (int v = 0; ok && v < nv; v++)
-                mark[v] = -1;
-            SP_PRAGMA(omp for schedule(static, 1024))
-            for (int v = 0; v < nv; v++) {
-                if (!ok)
-                    continue;
-                int k = row_of(m, ip, ie, v, mark, row, SP_PATTERN_MAX_ROW);
-                if (k > SP_PATTERN_MAX_ROW) {
-                    wide = v < wide ? v : wide;
-                } else if (pass == 0) {
-                    p->rp[v + 1] = k;
-                    longest = k > longest ? k : longest;
-                } else {
-                    memcpy(p->ci + p->rp[v], row, (size_t)k * sizeof *row);
-                    int d = 0;
-                    while (d < k && row[d] != v)
-                        d++;
-                    p->dpos[v] = d < k ? p->rp[v] + d : -1;
-                }
-            }
-            free(mark);
-            free(row);
-        }
-        if (pass > 0 || nomem || wide < nv)
-            break;
-        long long nnzb = 0;
-        p->rp[0] = 0;
-        for (int v = 0; v < nv; v++) {
-            nnzb += p->rp[v + 1];
-            p->rp[v + 1] = (int)(nnzb < INT_MAX ? nnzb : INT_MAX);
-        }
-        if (nnzb * bs * bs > 2000000000LL) {
-            rc = sp_error(ctx, SPROUT_ENOMEM, "matrix too large (%lld nonzeros)",
-                          nnzb * bs * bs);
+    if (neighbour_pass(m, ip, ie, p, 0))
+        goto oom;
+    /* the rows' places; the lowest vertex with too many neighbours */
+    long long nnzb = 0;
+    int longest = 0;
+    for (int v = 0; v < nv; v++) {
+        int k = p->rp[v + 1];
+        if (k > SP_PATTERN_MAX_ROW) {
+            rc = sp_error(ctx, SPROUT_EINVAL,
+                          "vertex %d has %d neighbours (itself included), more than the %d a "
+                          "matrix row may have",
+                          v, k, SP_PATTERN_MAX_ROW);
             goto done;
         }
-        p->nnzb = (int)nnzb;
-        p->ci = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *p->ci);
-        if (!p->ci)
-            goto oom;
+        longest = k > longest ? k : longest;
+        nnzb += k;
+        p->rp[v + 1] = (int)(nnzb < INT_MAX ? nnzb : INT_MAX);
     }
-    if (nomem)
-        goto oom;
-    if (wide < nv) {
-        int k = 0;
-        for (int q = ip[wide]; q < ip[wide + 1]; q++) /* how many: said in the message */
-            k += npe;
-        int *mark = malloc(((size_t)nv + 1) * sizeof *mark), *row = malloc((size_t)k * sizeof *row);
-        if (!mark || !row) {
-            free(mark);
-            free(row);
-            goto oom;
-        }
-        for (int v = 0; v < nv; v++)
-            mark[v] = -1;
-        k = row_of(m, ip, ie, wide, mark, row, k);
-        free(mark);
-        free(row);
-        rc = sp_error(ctx, SPROUT_EINVAL,
-                      "vertex %d has %d neighbours (itself included), more than the %d a "
-                      "matrix row may have",
-                      wide, k, SP_PATTERN_MAX_ROW);
+    p->rp[0] = 0;
+    if (nnzb * bs * bs > 2000000000LL) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "matrix too large (%lld nonzeros)", nnzb * bs * bs);
         goto done;
     }
+    p->nnzb = (int)nnzb;
+    p->ci = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *p->ci);
+    if (!p->ci || neighbour_pass(m, ip, ie, p, 1))
+        goto oom;
     free(ie);
     ie = NULL;
     size_t noffs = (size_t)(ne > 0 ? ne : 1) * npe * npe;
