@@ -9,8 +9,8 @@
 # Environment: AMG_METHODS (default "sprout gamg hypre"; BoomerAMG's solve
 # at 10^6 vertices would take hours), AMG_CSV (default
 # bench/results/amg_compare.csv), AMG_RANKS2_RES (the resolution of the
-# 2-rank runs, default the largest; 0: none: at 10^6 vertices two
-# replicas of the model do not fit in 24 GB).
+# 2-rank runs, default the largest; 0: none. Each rank holds the whole
+# model: at 10^6 vertices 12.2 GB per rank, the most a 24 GB machine holds).
 # Writes AMG_CSV and prints it as a markdown table.
 set -euo pipefail
 cd "$(dirname "$0")/.."

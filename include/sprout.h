@@ -116,8 +116,8 @@ int sprout_version_number(void);
  * With glibc, sprout_mpi_init also puts back malloc's defaults for mmap
  * and trimming (M_MMAP_MAX 65536, M_TRIM_THRESHOLD 128 KiB), which
  * Debian's PETSc turns off as it loads (its SuperLU_DIST's CombBLAS):
- * without them freed arrays stay resident and a run's peak memory is
- * about a third higher. */
+ * without them freed arrays stay resident and a run's peak memory is a
+ * third to a half higher. */
 int sprout_mpi_init(void);
 int sprout_mpi_rank(void);
 int sprout_mpi_size(void);

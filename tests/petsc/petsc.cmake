@@ -23,21 +23,19 @@ if(SPROUT_PETSC)
   add_test(NAME petsc_options COMMAND bash ${PT}/options.sh $<TARGET_FILE:sprout_cli>
            ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR}/models/fig06b_sphere_r2.lua ${PW}/options)
   set_tests_properties(petsc_diverge petsc_options PROPERTIES TIMEOUT 300 LABELS petsc)
-  # malloc's mmap and trimming, which Debian's PETSc turns off, back on
-  # (glibc's malloc: not under the sanitizers, whose allocator holds freed
-  # memory in quarantine)
-  if(NOT SPROUT_SANITIZE)
-    add_test(NAME petsc_malloc_release COMMAND $<TARGET_FILE:sprout_cli> script
-             ${PT}/malloc_release.lua)
-    set_tests_properties(petsc_malloc_release PROPERTIES TIMEOUT 60 LABELS petsc)
-  endif()
+  set(MALLOC_TEST petsc_malloc_release)
+  set(MALLOC_LABELS petsc)
 else()
   add_test(NAME no_petsc COMMAND bash ${PT}/no_petsc.sh $<TARGET_FILE:sprout_cli>
            ${PROJECT_SOURCE_DIR}/models/fig06b_sphere_r2.lua)
   set_tests_properties(no_petsc PROPERTIES TIMEOUT 60)
-  if(NOT SPROUT_SANITIZE)
-    add_test(NAME malloc_release COMMAND $<TARGET_FILE:sprout_cli> script
-             ${PT}/malloc_release.lua)
-    set_tests_properties(malloc_release PROPERTIES TIMEOUT 60)
-  endif()
+  set(MALLOC_TEST malloc_release)
+  set(MALLOC_LABELS "")
+endif()
+# freed memory leaves the process (malloc's mmap and trimming, which
+# Debian's PETSc turns off, back on): glibc's malloc, so not under the
+# sanitizers, whose allocator holds freed memory in quarantine
+if(NOT SPROUT_SANITIZE)
+  add_test(NAME ${MALLOC_TEST} COMMAND $<TARGET_FILE:sprout_cli> script ${PT}/malloc_release.lua)
+  set_tests_properties(${MALLOC_TEST} PROPERTIES TIMEOUT 60 LABELS "${MALLOC_LABELS}")
 endif()
