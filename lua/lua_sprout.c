@@ -190,6 +190,8 @@ static void set_memory_limit(lctx *c)
         c->alloc->limit = (size_t)(c->memory_mib * 1048576.0);
 }
 
+static void signals_forget(lua_State *L, sprout_ctx *ctx);
+
 static int ctx_gc(lua_State *L)
 {
     lctx *c = test_ud(L, 1, &CTX_TAG, sizeof(lctx));
@@ -197,6 +199,7 @@ static int ctx_gc(lua_State *L)
         return 0;
     if (c->running)
         return luaL_error(L, "the sprout context is in use by a running step");
+    signals_forget(L, c->ctx); /* a signal in lua_close must not reach either */
     if (c->borrowed)
         c->ctx = NULL; /* the host's, which the host destroys */
     else
@@ -1614,6 +1617,21 @@ void sprout_lua_catch_signals(lua_State *L)
     g_sig_ctx = c ? c->ctx : NULL;
     g_host_catches = 1;
     catch_signals(NULL);
+}
+
+/* The state (its context) is closing: from now on a caught signal is only
+ * recorded (sprout_lua_caught_signal), reaching neither. Both pointers are
+ * cleared before either is freed; the handler runs on the thread that
+ * closes the state (the main thread, which does not block the signals). */
+static void signals_forget(lua_State *L, sprout_ctx *ctx)
+{
+    lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_MAINTHREAD);
+    lua_State *main = lua_tothread(L, -1);
+    lua_pop(L, 1);
+    if (g_sig_L == main || (ctx && g_sig_ctx == ctx)) /* set together, for this state */
+        g_sig_L = NULL;
+    if (ctx && g_sig_ctx == ctx)
+        g_sig_ctx = NULL;
 }
 
 /* The last signal caught (0: none), for the host's exit status. */

@@ -93,12 +93,26 @@ check "Ctrl-C stops a loop" '(^|\^C)interrupted!$'
 line 'z + answer'
 check "state kept after Ctrl-C" '^139$'
 
-# Ctrl-C in a long run of m:step: the step stops, m:step works again
-line 'm:field("KPAR"):fill(0.1); for i = 1, 1e6 do m:step() end'
-sleep 1
-keys C-c
-check "Ctrl-C stops a long m:step loop" '(^|\^C)interrupted (before|after) step [0-9]+'
-line 's = m:stepnum(); m:step(); print(s > 0, m:stepnum() == s + 1)'
+# Ctrl-C in a long run of m:step: the step stops, m:step works again. A
+# Ctrl-C that lands in the loop between two steps is the REPL's own
+# "interrupted!" (correct too, but not the path checked here): the steps
+# take most of the time on this mesh, and a miss is tried again.
+line 'b = sprout.cube{divisions = 14}; b:field("KPAR"):fill(0.1)'
+step_stops=0 others=0 stopped='interrupted(!| (before|after) step [0-9]+)'
+for try in 1 2 3; do
+  seen=$(screen | grep -cE -- "$stopped")
+  line 'for i = 1, 1e6 do b:step() end'
+  sleep 1
+  keys C-c
+  wait_for "$stopped" $((seen + 1)) || break
+  if screen | grep -E -- "$stopped" | tail -n1 | grep -qE 'interrupted (before|after) step'; then
+    step_stops=1; break
+  fi
+  others=$((others + 1))
+done
+if [ "$step_stops" -eq 1 ]; then ok "Ctrl-C stops a long m:step loop (try $((others + 1)))"
+else bad "Ctrl-C stops a long m:step loop (wanted /interrupted (before|after) step N/)"; screen | tail -15; fi
+line 's = b:stepnum(); b:step(); print(s > 0, b:stepnum() == s + 1)'
 check "m:step works after the interrupt" '^true[[:space:]]+true$'
 
 # help, from docs/lua-api.md
