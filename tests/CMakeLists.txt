@@ -121,3 +121,11 @@ endforeach()
 # The PETSc backend (solver=petsc): its MPI runs in a build with
 # -DSPROUT_PETSC=ON, the refusal without (tests/petsc/petsc.cmake).
 include(${CMAKE_CURRENT_SOURCE_DIR}/petsc/petsc.cmake)
+
+# The executable's signal handling across lua_close (tests/lua_signals.c):
+# linked with the Lua binding's objects, whose private handler it drives.
+add_executable(lua_signals lua_signals.c $<TARGET_OBJECTS:sprout_lua_obj>)
+target_include_directories(lua_signals PRIVATE ${PROJECT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(lua_signals PRIVATE sprout_static ${SPROUT_LUA})
+add_test(NAME lua_signals_close COMMAND lua_signals)
+set_tests_properties(lua_signals_close PROPERTIES TIMEOUT 60)

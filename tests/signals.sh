@@ -112,26 +112,5 @@ else
   fi
 fi
 
-# a signal while the state closes (its context already destroyed, its
-# objects being freed): recorded for the exit status, reaching neither the
-# context nor the state (under the sanitizers, a use after free before)
-cat > closing.lua <<'EOM'
-local keep = {}
-for i = 1, 3000000 do keep[i] = {i} end -- slow to free: lua_close takes a while
-print("done"); io.stdout:flush()
-EOM
-"$SPROUT" script closing.lua > c.out 2> c.err &
-pid=$!
-for i in $(seq 1 600); do grep -q done c.out 2>/dev/null && break; sleep 0.01; done
-sleep 0.05
-kill -TERM $pid 2>/dev/null; sleep 0.02; kill -TERM $pid 2>/dev/null
-wait $pid
-rc=$?
-if [ $rc -eq 143 ] && ! grep -q 'AddressSanitizer\|runtime error' c.err; then
-  echo "ok   signal while closing: status 143"; pass=$((pass+1))
-else
-  echo "FAIL signal while closing: status $rc (want 143)"; head -n 20 c.err; fails=$((fails+1))
-fi
-
 echo "$pass passed, $fails failed"
 [ "$fails" -eq 0 ]
