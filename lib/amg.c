@@ -21,6 +21,7 @@
 #endif
 
 #include "amg.h"
+#include "memory.h"
 #include "parallel.h"
 
 void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
@@ -126,9 +127,9 @@ static size_t bsr_bytes(const bsr *a)
 static int bsr_alloc(bsr *a, int nr, int nc, int br, int bc, size_t nnzb)
 {
     a->nr = nr, a->nc = nc, a->br = br, a->bc = bc;
-    a->rp = malloc(((size_t)nr + 1) * sizeof *a->rp);
-    a->ci = malloc((nnzb ? nnzb : 1) * sizeof *a->ci);
-    a->v = malloc((nnzb ? nnzb : 1) * (size_t)br * bc * sizeof *a->v);
+    a->rp = sp_malloc(((size_t)nr + 1) * sizeof *a->rp);
+    a->ci = sp_malloc((nnzb ? nnzb : 1) * sizeof *a->ci);
+    a->v = sp_malloc((nnzb ? nnzb : 1) * (size_t)br * bc * sizeof *a->v);
     if (!a->rp || !a->ci || !a->v) {
         bsr_free(a);
         return -1;
@@ -195,7 +196,7 @@ static void floats_in_place(double *v, size_t nv)
  * them and the zero padding (NULL: no memory, v still held) */
 static float *shrink_to_floats(double *v, size_t nv)
 {
-    float *f = realloc(v, (nv + SP_BSR_PAD) * sizeof *f);
+    float *f = sp_realloc(v, (nv + SP_BSR_PAD) * sizeof *f);
     if (f)
         memset(f + nv, 0, SP_BSR_PAD * sizeof *f);
     return f;
@@ -532,7 +533,7 @@ static int level_parts(amg_level *L)
     L->nparts = np;
     for (int p = 0; p <= np; p++)
         L->pstart[p] = (int)((long long)nr * p / np);
-    L->qs = malloc(3 * (size_t)(nr > 0 ? nr : 1) * sizeof *L->qs);
+    L->qs = sp_malloc(3 * (size_t)(nr > 0 ? nr : 1) * sizeof *L->qs);
     if (!L->qs)
         return -1;
     for (int p = 0; p < np; p++)
@@ -567,12 +568,12 @@ static int split_single(amg_level *L)
     bsr *A = &L->A;
     int nr = A->nr, bb = L->bs * L->bs;
     size_t nnzb = (size_t)A->rp[nr], nv = nnzb * bb;
-    int *ci = malloc((nnzb + 1) * sizeof *ci);
+    int *ci = sp_malloc((nnzb + 1) * sizeof *ci);
     int ok = ci != NULL;
     for (int k = 0; k < SP_NGROUPS; k++) {
         bsr *G = &L->G[k];
         G->nr = nr, G->nc = A->nc, G->br = A->br, G->bc = A->bc;
-        ok &= (G->rp = malloc(((size_t)nr + 1) * sizeof *G->rp)) != NULL;
+        ok &= (G->rp = sp_malloc(((size_t)nr + 1) * sizeof *G->rp)) != NULL;
     }
     if (!ok) {
         free(ci);
@@ -670,7 +671,7 @@ SP_INLINE void gemm_k(const double *A, const double *B, double *C, int m, int k,
 /* a thread's marker array for spgemm_k: nc entries of -1 (NULL: no memory) */
 static int *new_marks(int nc)
 {
-    int *mark = malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
+    int *mark = sp_malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
     for (int j = 0; mark && j < nc; j++)
         mark[j] = -1;
     return mark;
@@ -708,7 +709,7 @@ SP_INLINE void spgemm_row_k(const bsr *A, const bsr *B, bsr *C, int *mark, int I
 SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n)
 {
     int nr = A->nr, nc = B->nc, fail = 0;
-    int *rp = malloc(((size_t)nr + 1) * sizeof *rp);
+    int *rp = sp_malloc(((size_t)nr + 1) * sizeof *rp);
     if (!rp)
         return -1;
     memset(C, 0, sizeof *C);
@@ -749,8 +750,8 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n)
     }
     C->nr = nr, C->nc = nc, C->br = m, C->bc = n;
     C->rp = rp;
-    C->ci = malloc((cnt ? cnt : 1) * sizeof *C->ci);
-    C->v = malloc((cnt ? cnt : 1) * (size_t)m * n * sizeof *C->v);
+    C->ci = sp_malloc((cnt ? cnt : 1) * sizeof *C->ci);
+    C->v = sp_malloc((cnt ? cnt : 1) * (size_t)m * n * sizeof *C->v);
     if (!C->ci || !C->v) {
         bsr_free(C);
         return -1;
@@ -804,7 +805,7 @@ static int bsr_sym_from_upper(const bsr *U, bsr *S)
 {
     int nr = U->nr, bs = U->br, bb = bs * bs;
     size_t nnzb = 0;
-    int *cnt = calloc((size_t)nr + 1, sizeof *cnt);
+    int *cnt = sp_calloc((size_t)nr + 1, sizeof *cnt);
     if (!cnt)
         return -1;
     for (int I = 0; I < nr; I++)
@@ -886,7 +887,7 @@ static double *range_alloc(size_t n)
 #endif
     return p;
 #else
-    return malloc((n ? n : 1) * sizeof(double));
+    return sp_malloc((n ? n : 1) * sizeof(double));
 #endif
 }
 
@@ -908,7 +909,7 @@ static int pattern_product(int nr, const int *arp, const int *aci, const int *br
                            const int *bci, int nc, int **crp, int **cci)
 {
     int fail = 0;
-    int *rp = malloc(((size_t)nr + 1) * sizeof *rp), *ci = NULL;
+    int *rp = sp_malloc(((size_t)nr + 1) * sizeof *rp), *ci = NULL;
     if (!rp)
         return -1;
     for (int pass = 0; pass < 2 && !fail; pass++) {
@@ -950,7 +951,7 @@ static int pattern_product(int nr, const int *arp, const int *aci, const int *br
                 fail |= cnt > INT32_MAX;
                 rp[I + 1] = (int)cnt;
             }
-            if (!fail && !(ci = malloc((cnt ? cnt : 1) * sizeof *ci)))
+            if (!fail && !(ci = sp_malloc((cnt ? cnt : 1) * sizeof *ci)))
                 fail = 1;
         }
     }
@@ -966,8 +967,8 @@ static int pattern_product(int nr, const int *arp, const int *aci, const int *br
 static int pattern_transpose(const bsr *A, int **trp, int **tci)
 {
     size_t nnzb = (size_t)A->rp[A->nr];
-    int *rp = calloc((size_t)A->nc + 1, sizeof *rp), *ci = malloc((nnzb ? nnzb : 1) * sizeof *ci);
-    int *cnt = malloc(((size_t)A->nc + 1) * sizeof *cnt);
+    int *rp = sp_calloc((size_t)A->nc + 1, sizeof *rp), *ci = sp_malloc((nnzb ? nnzb : 1) * sizeof *ci);
+    int *cnt = sp_malloc(((size_t)A->nc + 1) * sizeof *cnt);
     if (!rp || !ci || !cnt) {
         free(rp), free(ci), free(cnt);
         return -1;
@@ -1065,7 +1066,7 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
     U->nr = U->nc = nc, U->br = U->bc = n;
     U->rp = urp, U->ci = uci;
     urp = uci = NULL;
-    if (!(U->v = calloc(w ? w * (size_t)n * n : 1, sizeof *U->v)))
+    if (!(U->v = sp_calloc(w ? w * (size_t)n * n : 1, sizeof *U->v)))
         goto fail;
     /* ranges of coarse rows (~GALERKIN_ROWS fine rows' worth each), one
      * after the other, each in parallel: a fine row's A P row is made in
@@ -1074,13 +1075,13 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
      * rows has */
     int nch = nr / GALERKIN_ROWS;
     nch = nch < 1 ? 1 : nch > nc ? (nc > 0 ? nc : 1) : nch;
-    int *chunk_of = malloc(((size_t)nc + 1) * sizeof *chunk_of);
-    int *first = malloc(((size_t)nr + 1) * sizeof *first);
-    int *start = calloc((size_t)nch + 2, sizeof *start), *rows = malloc(((size_t)nr + 1) * sizeof *rows);
-    int *last = malloc(((size_t)nch + 1) * sizeof *last);
-    double **rowp = malloc(((size_t)nr + 1) * sizeof *rowp);
-    double **bufs = calloc((size_t)nch + 1, sizeof *bufs);
-    size_t *bufn = calloc((size_t)nch + 1, sizeof *bufn);
+    int *chunk_of = sp_malloc(((size_t)nc + 1) * sizeof *chunk_of);
+    int *first = sp_malloc(((size_t)nr + 1) * sizeof *first);
+    int *start = sp_calloc((size_t)nch + 2, sizeof *start), *rows = sp_malloc(((size_t)nr + 1) * sizeof *rows);
+    int *last = sp_malloc(((size_t)nch + 1) * sizeof *last);
+    double **rowp = sp_malloc(((size_t)nr + 1) * sizeof *rowp);
+    double **bufs = sp_calloc((size_t)nch + 1, sizeof *bufs);
+    size_t *bufn = sp_calloc((size_t)nch + 1, sizeof *bufn);
     if (!chunk_of || !first || !start || !rows || !last || !rowp || !bufs || !bufn) {
         fail = 1;
         goto chunks_done;
@@ -1107,7 +1108,7 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
     for (int k = 0; k <= nch; k++)
         start[k + 1] += start[k];
     {
-        int *fill = malloc(((size_t)nch + 1) * sizeof *fill);
+        int *fill = sp_malloc(((size_t)nch + 1) * sizeof *fill);
         if (!fill) {
             fail = 1;
             goto chunks_done;
@@ -1223,8 +1224,8 @@ static int bsr_galerkin_upper(const bsr *A, const bsr *P, bsr *U)
 static int bfs_order(const sp_pattern *p, int *perm)
 {
     int nv = p->nv, pos = 0, id = 0;
-    int *mark = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *mark);
-    unsigned char *done = calloc((size_t)(nv > 0 ? nv : 1), 1);
+    int *mark = sp_malloc((size_t)(nv > 0 ? nv : 1) * sizeof *mark);
+    unsigned char *done = sp_calloc((size_t)(nv > 0 ? nv : 1), 1);
     if (!mark || !done) {
         free(mark);
         free(done);
@@ -1279,7 +1280,7 @@ static int convert_fine(const sp_pattern *p, const double *values, const unsigne
                         const int *perm, bsr *A)
 {
     int nb = p->nv, bs = p->bs, bb = bs * bs;
-    int *inv = malloc((size_t)(nb > 0 ? nb : 1) * sizeof *inv);
+    int *inv = sp_malloc((size_t)(nb > 0 ? nb : 1) * sizeof *inv);
     memset(A, 0, sizeof *A);
     if (!inv || bsr_alloc(A, nb, nb, bs, bs, (size_t)p->nnzb)) {
         free(inv);
@@ -1300,7 +1301,7 @@ static int convert_fine(const sp_pattern *p, const double *values, const unsigne
      * per row) */
     SP_PRAGMA(omp parallel num_threads(sp_team()) if (p->n >= SP_PAR_MIN) reduction(| : fail))
     {
-        long long *key = malloc(((size_t)maxn + 1) * sizeof *key);
+        long long *key = sp_malloc(((size_t)maxn + 1) * sizeof *key);
         fail |= !key;
         SP_PRAGMA(omp for schedule(static))
         for (int i = 0; i < nb; i++) {
@@ -1360,8 +1361,8 @@ static int level_diag(amg_level *L, int l1)
     int bs = L->bs, nr = A->nr;
     free(L->dpos);
     free(L->dinv);
-    L->dpos = malloc((size_t)(nr > 0 ? nr : 1) * sizeof *L->dpos);
-    L->dinv = malloc((size_t)(nr > 0 ? nr : 1) * bs * bs * sizeof *L->dinv);
+    L->dpos = sp_malloc((size_t)(nr > 0 ? nr : 1) * sizeof *L->dpos);
+    L->dinv = sp_malloc((size_t)(nr > 0 ? nr : 1) * bs * bs * sizeof *L->dinv);
     if (!L->dpos || !L->dinv)
         return SPROUT_ENOMEM;
     for (int I = 0; I < nr; I++) {
@@ -1443,12 +1444,12 @@ static int level_diag(amg_level *L, int l1)
 static int aggregate(const bsr *A, double theta, int *agg, int *nagg)
 {
     int nr = A->nr, bs = A->br;
-    double *dn = malloc((size_t)(nr > 0 ? nr : 1) * sizeof *dn);
-    int *sp = malloc(((size_t)nr + 1) * sizeof *sp);
+    double *dn = sp_malloc((size_t)(nr > 0 ? nr : 1) * sizeof *dn);
+    int *sp = sp_malloc(((size_t)nr + 1) * sizeof *sp);
     int nnzb = A->rp[nr];
-    int *sj = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *sj);
-    double *sw = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *sw);
-    int *agg1 = malloc((size_t)(nr > 0 ? nr : 1) * sizeof *agg1);
+    int *sj = sp_malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *sj);
+    double *sw = sp_malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *sw);
+    int *agg1 = sp_malloc((size_t)(nr > 0 ? nr : 1) * sizeof *agg1);
     if (!dn || !sp || !sj || !sw || !agg1) {
         free(dn), free(sp), free(sj), free(sw), free(agg1);
         return -1;
@@ -1536,8 +1537,8 @@ static int tentative(const bsr *A, int bs, const double *B, int nns, const int *
                      bsr *P, double *Bc)
 {
     int nr = A->nr;
-    int *cnt = calloc((size_t)na + 1, sizeof *cnt);
-    int *mem = malloc((size_t)(nr > 0 ? nr : 1) * sizeof *mem);
+    int *cnt = sp_calloc((size_t)na + 1, sizeof *cnt);
+    int *mem = sp_malloc((size_t)(nr > 0 ? nr : 1) * sizeof *mem);
     int nagr = 0;
     if (!cnt || !mem) {
         free(cnt), free(mem);
@@ -1548,7 +1549,7 @@ static int tentative(const bsr *A, int bs, const double *B, int nns, const int *
             cnt[agg[I] + 1]++, nagr++;
     for (int a = 0; a < na; a++)
         cnt[a + 1] += cnt[a];
-    int *pos = malloc(((size_t)na + 1) * sizeof *pos);
+    int *pos = sp_malloc(((size_t)na + 1) * sizeof *pos);
     int maxsz = 0;
     if (!pos) {
         free(cnt), free(mem);
@@ -1561,7 +1562,7 @@ static int tentative(const bsr *A, int bs, const double *B, int nns, const int *
     for (int a = 0; a < na; a++)
         if (cnt[a + 1] - cnt[a] > maxsz)
             maxsz = cnt[a + 1] - cnt[a];
-    double *M = malloc((size_t)(maxsz > 0 ? maxsz : 1) * bs * nns * sizeof *M);
+    double *M = sp_malloc((size_t)(maxsz > 0 ? maxsz : 1) * bs * nns * sizeof *M);
     if (!M || bsr_alloc(P, nr, na, bs, nns, (size_t)nagr)) {
         free(cnt), free(mem), free(pos), free(M);
         return -1;
@@ -1744,7 +1745,7 @@ static int restriction_ranges(amg_level *L)
         if (pass == 0) {
             for (int k = 0; k < np; k++)
                 L->rstart[k + 1] += L->rstart[k];
-            if (!(L->rrows = malloc(((size_t)L->rstart[np] + 1) * sizeof *L->rrows)))
+            if (!(L->rrows = sp_malloc(((size_t)L->rstart[np] + 1) * sizeof *L->rrows)))
                 return -1;
         }
     }
@@ -1757,10 +1758,10 @@ static int transpose_single(const bsr *P, bsr *R)
     int nnzb = P->rp[P->nr], br = P->br, bc = P->bc;
     memset(R, 0, sizeof *R);
     R->nr = P->nc, R->nc = P->nr, R->br = bc, R->bc = br;
-    R->rp = calloc((size_t)P->nc + 1, sizeof *R->rp);
-    R->ci = malloc(((size_t)nnzb + 1) * sizeof *R->ci);
-    R->f = malloc(((size_t)nnzb * br * bc + 1) * sizeof *R->f);
-    int *cnt = malloc(((size_t)P->nc + 1) * sizeof *cnt);
+    R->rp = sp_calloc((size_t)P->nc + 1, sizeof *R->rp);
+    R->ci = sp_malloc(((size_t)nnzb + 1) * sizeof *R->ci);
+    R->f = sp_malloc(((size_t)nnzb * br * bc + 1) * sizeof *R->f);
+    int *cnt = sp_malloc(((size_t)P->nc + 1) * sizeof *cnt);
     if (!R->rp || !R->ci || !R->f || !cnt) {
         free(cnt);
         bsr_free(R);
@@ -1896,7 +1897,7 @@ static int coarse_factor(sp_amg *g)
     amg_level *L = &g->lev[g->nlev - 1];
     int n = L->n, bs = L->bs, info = 0;
     g->nc = n;
-    g->chol = calloc((size_t)n * n > 0 ? (size_t)n * n : 1, sizeof *g->chol);
+    g->chol = sp_calloc((size_t)n * n > 0 ? (size_t)n * n : 1, sizeof *g->chol);
     if (!g->chol)
         return SPROUT_ENOMEM;
     const bsr *A = &L->A;
@@ -1923,9 +1924,9 @@ static int coarse_factor(sp_amg *g)
 static int alloc_work(amg_level *L)
 {
     size_t n = (size_t)(L->n > 0 ? L->n : 1);
-    L->x = malloc(n * sizeof *L->x);
-    L->b = malloc(n * sizeof *L->b);
-    L->r = malloc(n * sizeof *L->r);
+    L->x = sp_malloc(n * sizeof *L->x);
+    L->b = sp_malloc(n * sizeof *L->b);
+    L->r = sp_malloc(n * sizeof *L->r);
     return L->x && L->b && L->r ? 0 : -1;
 }
 
@@ -1960,7 +1961,7 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
     *out = NULL;
     if (p->bs < 1 || p->bs > 6)
         return sp_error(ctx, SPROUT_EINVAL, "amg: block size %d not supported", p->bs);
-    sp_amg *g = calloc(1, sizeof *g);
+    sp_amg *g = sp_calloc(1, sizeof *g);
     if (!g)
         return sp_error(ctx, SPROUT_ENOMEM, "amg: out of memory");
     if (opts)
@@ -1985,7 +1986,7 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
     amg_level *L0 = &g->lev[0];
     L0->bs = bs;
     L0->n = p->n;
-    g->perm = malloc((size_t)(p->nv > 0 ? p->nv : 1) * sizeof *g->perm);
+    g->perm = sp_malloc((size_t)(p->nv > 0 ? p->nv : 1) * sizeof *g->perm);
     if (!g->perm || bfs_order(p, g->perm) ||
         convert_fine(p, values, pinned, g->perm, &L0->A))
         goto oom;
@@ -1996,7 +1997,7 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
     g->st.t_convert = sp_now() - t0;
     /* the near-null space of level 0 */
     int nns = bs == 3 && coords ? 6 : bs;
-    B = calloc((size_t)p->n * nns, sizeof *B);
+    B = sp_calloc((size_t)p->n * nns, sizeof *B);
     if (!B)
         goto oom;
     double c[3] = {0, 0, 0}, scale = 0;
@@ -2048,14 +2049,14 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
             break; /* the coarsest level: solved densely, never smoothed */
         t = sp_now();
         int na = 0;
-        agg = malloc((size_t)(L->A.nr > 0 ? L->A.nr : 1) * sizeof *agg);
+        agg = sp_malloc((size_t)(L->A.nr > 0 ? L->A.nr : 1) * sizeof *agg);
         if (!agg || aggregate(&L->A, g->opt.theta, agg, &na))
             goto oom;
         if (na == 0 || (double)na * nns >= 0.9 * L->n) {
             free(agg), agg = NULL;
             break; /* not coarsening any more */
         }
-        Bc = malloc((size_t)na * nns * nns * sizeof *Bc);
+        Bc = sp_malloc((size_t)na * nns * nns * sizeof *Bc);
         if (!Bc || tentative(&L->A, L->bs, B, nns, agg, na, &Pt, Bc))
             goto oom;
         free(agg), agg = NULL;
@@ -2114,7 +2115,7 @@ static int setup(sprout_ctx *ctx, const sp_pattern *p, const double *values, dou
             goto oom;
         if (L->dinv) {
             size_t nd = (size_t)L->A.nr * L->bs * L->bs;
-            if (!(L->dinvf = malloc((nd ? nd : 1) * sizeof *L->dinvf)))
+            if (!(L->dinvf = sp_malloc((nd ? nd : 1) * sizeof *L->dinvf)))
                 goto oom;
             /* symmetric to the last bit, so the V-cycle stays symmetric */
             int bs = L->bs, bb = bs * bs;
@@ -2243,7 +2244,7 @@ int sp_amg_pcg(sprout_ctx *ctx, const sp_amg *g, const sp_pattern *pat, const do
                const double *b, double *x, double tol, int maxit, int *its, double *relres)
 {
     int n = g->n;
-    double *w = malloc(4 * (size_t)(n > 0 ? n : 1) * sizeof *w);
+    double *w = sp_malloc(4 * (size_t)(n > 0 ? n : 1) * sizeof *w);
     *its = 0;
     if (!w)
         return sp_error(ctx, SPROUT_ENOMEM, "amg: out of memory in CG");

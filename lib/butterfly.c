@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "butterfly.h"
+#include "memory.h"
 
 /* ------------------------------------------------------------ edge hash */
 
@@ -45,8 +46,8 @@ int sp_ehash_init(sp_ehash *h, size_t expected)
     size_t cap = 16;
     while (cap < 2 * expected + 16)
         cap <<= 1;
-    h->key = calloc(cap, sizeof *h->key);
-    h->val = malloc(cap * sizeof *h->val);
+    h->key = sp_calloc(cap, sizeof *h->key);
+    h->val = sp_malloc(cap * sizeof *h->val);
     h->cap = cap;
     h->n = 0;
     if (!h->key || !h->val) {
@@ -136,13 +137,13 @@ struct sp_surface_adj {
 int sp_surface_adj_build(sprout_ctx *ctx, const sprout_mesh *m, sp_surface_adj **out)
 {
     *out = NULL;
-    sp_surface_adj *s = calloc(1, sizeof *s);
+    sp_surface_adj *s = sp_calloc(1, sizeof *s);
     if (!s)
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory building surface adjacency");
     s->ntri = m->nsurf;
     s->tri = m->surf;
     s->cape = 3 * m->nsurf / 2 + 8;
-    s->e = malloc((size_t)s->cape * sizeof *s->e);
+    s->e = sp_malloc((size_t)s->cape * sizeof *s->e);
     if (!s->e || sp_ehash_init(&s->h, (size_t)s->cape))
         goto nomem;
     for (int t = 0; t < m->nsurf; t++)
@@ -154,7 +155,7 @@ int sp_surface_adj_build(sprout_ctx *ctx, const sprout_mesh *m, sp_surface_adj *
             if (ins) {
                 if (s->ne == s->cape) {
                     int cap = 2 * s->cape;
-                    sedge *ne = realloc(s->e, (size_t)cap * sizeof *ne);
+                    sedge *ne = sp_realloc(s->e, (size_t)cap * sizeof *ne);
                     if (!ne)
                         goto nomem;
                     s->e = ne;
@@ -298,7 +299,7 @@ int sp_surface_check(const int *tri, int ntri, int *euler)
         if (h.key[i] && h.val[i] != 2)
             ok = 0;
     sp_ehash_free(&h);
-    unsigned char *used = calloc((size_t)maxv + 2, 1);
+    unsigned char *used = sp_calloc((size_t)maxv + 2, 1);
     if (!used)
         return -1;
     int nvert = 0;

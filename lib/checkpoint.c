@@ -27,6 +27,7 @@
 #include "diffusion.h"
 #include "elasticity.h"
 #include "element.h"
+#include "memory.h"
 #include "solver.h"
 
 static const char MAGIC[8] = {'S', 'P', 'R', 'S', 'T', 'A', 'T', 'E'};
@@ -307,7 +308,7 @@ static void write_names(writer *w, const char *name, int n, char *const *s)
     size_t len = 0;
     for (int i = 0; i < n; i++)
         len += strlen(s[i]) + 1;
-    char *buf = malloc(len + 1), *p = buf;
+    char *buf = sp_malloc(len + 1), *p = buf;
     if (!buf) {
         w->err = ENOMEM;
         return;
@@ -370,8 +371,8 @@ int sp_state_write(sprout_ctx *ctx, const sprout_mesh *m, const sp_run_record *r
                    const char *path)
 {
     size_t pl = strlen(path);
-    char *tmp = malloc(pl + 5);
-    writer *w = calloc(1, sizeof *w);
+    char *tmp = sp_malloc(pl + 5);
+    writer *w = sp_calloc(1, sizeof *w);
     if (!tmp || !w) {
         free(tmp);
         free(w);
@@ -460,7 +461,7 @@ int sp_state_open(sprout_ctx *ctx, const char *path, sp_state **out)
 {
     *out = NULL;
     int rc = SPROUT_OK;
-    sp_state *st = calloc(1, sizeof *st);
+    sp_state *st = sp_calloc(1, sizeof *st);
     FILE *f = fopen(path, "rb");
     if (!st || !(st->path = strdup(path))) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory reading %s", path);
@@ -476,7 +477,7 @@ int sp_state_open(sprout_ctx *ctx, const char *path, sp_state **out)
     }
     long sz = ftell(f);
     rewind(f);
-    if (sz < 0 || !(st->buf = malloc((size_t)sz + 1))) {
+    if (sz < 0 || !(st->buf = sp_malloc((size_t)sz + 1))) {
         rc = sp_error(ctx, sz < 0 ? SPROUT_EIO : SPROUT_ENOMEM, "%s: cannot read its %ld bytes",
                       path, sz);
         goto fail;
@@ -504,7 +505,7 @@ int sp_state_open(sprout_ctx *ctx, const char *path, sp_state **out)
     }
     size_t body = st->size - TAIL_LEN;
     uint64_t len = get_le(b + body, 8);
-    crc32 *crc = malloc(sizeof *crc);
+    crc32 *crc = sp_malloc(sizeof *crc);
     if (!crc) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory reading %s", path);
         goto fail;
@@ -529,7 +530,7 @@ int sp_state_open(sprout_ctx *ctx, const char *path, sp_state **out)
         }
         if (st->nsect == cap) {
             cap = cap ? 2 * cap : 64;
-            sect *ns = realloc(st->s, (size_t)cap * sizeof *ns);
+            sect *ns = sp_realloc(st->s, (size_t)cap * sizeof *ns);
             if (!ns) {
                 rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory reading %s", path);
                 goto fail;
@@ -618,7 +619,7 @@ static int get_text(sprout_ctx *ctx, const sp_state *st, const char *name, char 
     }
     if (s->type != T_U8)
         return sp_error(ctx, SPROUT_EPARSE, "%s: section '%s' is not text", st->path, name);
-    if (!(*out = malloc((size_t)s->count + 1)))
+    if (!(*out = sp_malloc((size_t)s->count + 1)))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory reading %s", st->path);
     memcpy(*out, s->data, (size_t)s->count);
     (*out)[s->count] = 0;
@@ -632,7 +633,7 @@ static int get_new(sprout_ctx *ctx, const sp_state *st, const char *name, uint32
     *out = NULL;
     if (!find(st, name))
         return get(ctx, st, name, type, count, NULL, required);
-    if (!(*out = malloc(count * type_size(type) + 1)))
+    if (!(*out = sp_malloc(count * type_size(type) + 1)))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory reading %s", st->path);
     int rc = get(ctx, st, name, type, count, *out, 1);
     if (rc < 0) {
@@ -651,7 +652,7 @@ static int get_names(sprout_ctx *ctx, const sp_state *st, const char *name, int 
     if (rc < 0)
         return rc;
     const sect *s = find(st, name);
-    char **v = calloc((size_t)(n > 0 ? n : 1), sizeof *v);
+    char **v = sp_calloc((size_t)(n > 0 ? n : 1), sizeof *v);
     size_t p = 0;
     rc = v ? SPROUT_OK : sp_error(ctx, SPROUT_ENOMEM, "out of memory reading %s", st->path);
     for (int i = 0; i < n && !rc; i++) {

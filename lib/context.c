@@ -11,13 +11,14 @@
 #include <time.h>
 
 #include "internal.h"
+#include "memory.h"
 #include "solver.h"
 
 int sprout_ctx_create(sprout_ctx **out)
 {
     if (!out)
         return SPROUT_EMISUSE;
-    sprout_ctx *ctx = calloc(1, sizeof *ctx);
+    sprout_ctx *ctx = sp_calloc(1, sizeof *ctx);
     *out = ctx;
     if (!ctx)
         return SPROUT_ENOMEM;

@@ -15,6 +15,7 @@
 
 #include "diffusion.h"
 #include "element.h"
+#include "memory.h"
 #include "parallel.h"
 
 static int has_dynamics(const sp_field *f)
@@ -107,7 +108,7 @@ static int implicit_update(sprout_ctx *ctx, sprout_mesh *m, sp_field *f, sp_lins
                            const sp_geom *geom, double dt)
 {
     int nv = m->nv, rc, rebuilt, analysed;
-    double *b = calloc((size_t)nv, sizeof *b), *c = malloc((size_t)nv * sizeof *c);
+    double *b = sp_calloc((size_t)nv, sizeof *b), *c = sp_malloc((size_t)nv * sizeof *c);
     unsigned char *skip = f->clamp;
     if (!b || !c) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in diffusion");
@@ -193,8 +194,8 @@ int sp_diffusion_restore_pc(sprout_ctx *ctx, const sprout_mesh *m, sp_linsys *ls
     sp_field zero;
     memset(&zero, 0, sizeof zero);
     sp_geom geom = {0};
-    double *b = calloc((size_t)nv, sizeof *b);
-    zero.v = calloc((size_t)nv, sizeof *zero.v);
+    double *b = sp_calloc((size_t)nv, sizeof *b);
+    zero.v = sp_calloc((size_t)nv, sizeof *zero.v);
     if (!b || !zero.v) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory rebuilding the diffusion preconditioner");
         goto done;

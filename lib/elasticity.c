@@ -22,6 +22,7 @@
 #include "element.h"
 #include "elasticity.h"
 #include "growth.h"
+#include "memory.h"
 #include "parallel.h"
 #include "solver_petsc.h"
 
@@ -332,7 +333,7 @@ static void galerkin_guess(const sp_pattern *pat, const double *vals, const doub
      * beside the assembly that comes before it), as many as there are
      * increments; a small one's kept, for all SP_NHIST */
     int large = n > SP_KEEP_VECTORS_ROWS;
-    if (!sv->aw && !(sv->aw = malloc((size_t)(large ? k : SP_NHIST) * n * sizeof *sv->aw)))
+    if (!sv->aw && !(sv->aw = sp_malloc((size_t)(large ? k : SP_NHIST) * n * sizeof *sv->aw)))
         return;
     double *wk[SP_NHIST];
     for (int i = 0; i < k; i++)
@@ -365,7 +366,7 @@ static void remember(sp_solver *sv, const double *u, int n)
     double *last = sv->hist[SP_NHIST - 1];
     if (sv->nhist < SP_NHIST || !last) {
         free(last);
-        last = malloc((size_t)n * sizeof *last);
+        last = sp_malloc((size_t)n * sizeof *last);
         if (!last) {
             sv->hist[SP_NHIST - 1] = NULL;
             sv->nhist = sv->nhist < SP_NHIST - 1 ? sv->nhist : SP_NHIST - 1;
@@ -524,8 +525,8 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
 {
     int rc = SPROUT_OK, n = 3 * m->nv, nq = sp_element_nqp(m->type);
     double t0 = sp_now();
-    unsigned char *pin = calloc((size_t)n, 1);
-    double *f = calloc((size_t)n, sizeof *f), *eps = NULL;
+    unsigned char *pin = sp_calloc((size_t)n, 1);
+    double *f = sp_calloc((size_t)n, sizeof *f), *eps = NULL;
     memset(res, 0, sizeof *res);
     res->too_large = -1;
     if (!pin || !f) {
@@ -587,7 +588,7 @@ int sp_elastic_solve(sprout_ctx *ctx, sprout_mesh *m, sp_linsys *ls, const sp_ge
      * by element as it is assembled, so that their array (48 bytes per
      * tetrahedron) is not held beside the elastic system */
     if (split || m->ne <= SP_EPS_ARRAY_ELEMENTS) {
-        if (!(eps = malloc(((size_t)SP_EPS_N * nq * m->ne + 1) * sizeof *eps))) {
+        if (!(eps = sp_malloc(((size_t)SP_EPS_N * nq * m->ne + 1) * sizeof *eps))) {
             rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the elastic solve");
             goto done;
         }

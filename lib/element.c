@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "element.h"
+#include "memory.h"
 #include "parallel.h"
 
 int sp_element_nnodes(int type) { return type == SPROUT_P6 ? 6 : 4; }
@@ -176,7 +177,7 @@ int sp_geom_update(const sprout_mesh *m, sp_geom *g, int *oom)
         return -1;
     size_t need = (size_t)SP_GEOM_T4 * m->ne;
     if (need > g->cap) {
-        double *ng = realloc(g->g, need * sizeof *ng);
+        double *ng = sp_realloc(g->g, need * sizeof *ng);
         if (!ng) {
             *oom = 1;
             return -1;
@@ -331,7 +332,7 @@ int sp_p6_face_cmp(const void *pa, const void *pb)
 
 int sp_p6_faces(const int *conn, int ne, sp_p6_face **out)
 {
-    sp_p6_face *f = malloc((size_t)5 * (ne > 0 ? ne : 1) * sizeof *f);
+    sp_p6_face *f = sp_malloc((size_t)5 * (ne > 0 ? ne : 1) * sizeof *f);
     if (!(*out = f))
         return -1;
     for (int e = 0; e < ne; e++)
@@ -360,8 +361,8 @@ int sp_element_build_topology(sprout_ctx *ctx, sprout_mesh *m)
     if (sp_p6_faces(m->conn, m->ne, &f))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
     int nf = 5 * m->ne, ntri = 0, rc = SPROUT_OK;
-    int *surf = malloc((size_t)(6 * nf + 1) * sizeof *surf);
-    unsigned char *on = calloc((size_t)m->nv + 1, 1);
+    int *surf = sp_malloc((size_t)(6 * nf + 1) * sizeof *surf);
+    unsigned char *on = sp_calloc((size_t)m->nv + 1, 1);
     if (!surf || !on) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
         goto done;

@@ -30,6 +30,7 @@
 #include <string.h>
 
 #include "rebuild.h"
+#include "memory.h"
 #include "refine.h"
 
 static const int FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
@@ -120,7 +121,7 @@ static void *buf_push(buf *b)
 {
     if (b->n == b->cap) {
         size_t cap = b->cap ? 2 * b->cap : 64;
-        void *q = realloc(b->p, cap * b->sz);
+        void *q = sp_realloc(b->p, cap * b->sz);
         if (!q)
             return NULL;
         b->p = q;
@@ -218,20 +219,20 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
     const int nv = m->nv, ne = m->ne;
     int rc = SPROUT_OK, ncol = 0;
 
-    int *C = malloc((size_t)4 * ne * sizeof *C);
-    double *X = malloc((size_t)3 * nv * sizeof *X);
-    double *X0 = malloc((size_t)3 * nv * sizeof *X0);
-    unsigned char *alive = malloc((size_t)ne + 1);
-    unsigned char *touched = calloc((size_t)nv + 1, 1);
-    unsigned char *vdead = calloc((size_t)nv + 1, 1);
-    int *into = malloc((size_t)(nv + 1) * sizeof *into);     /* b -> survivor a */
-    unsigned char *mode = calloc((size_t)nv + 1, 1);          /* at survivor: 1 mean */
-    int *vstart = calloc((size_t)nv + 2, sizeof *vstart);
-    int *vel = malloc((size_t)4 * ne * sizeof *vel);
-    int *emark = calloc((size_t)ne + 1, sizeof *emark);
-    cand *cands = malloc((size_t)(ne + 1) * sizeof *cands);
+    int *C = sp_malloc((size_t)4 * ne * sizeof *C);
+    double *X = sp_malloc((size_t)3 * nv * sizeof *X);
+    double *X0 = sp_malloc((size_t)3 * nv * sizeof *X0);
+    unsigned char *alive = sp_malloc((size_t)ne + 1);
+    unsigned char *touched = sp_calloc((size_t)nv + 1, 1);
+    unsigned char *vdead = sp_calloc((size_t)nv + 1, 1);
+    int *into = sp_malloc((size_t)(nv + 1) * sizeof *into);     /* b -> survivor a */
+    unsigned char *mode = sp_calloc((size_t)nv + 1, 1);          /* at survivor: 1 mean */
+    int *vstart = sp_calloc((size_t)nv + 2, sizeof *vstart);
+    int *vel = sp_malloc((size_t)4 * ne * sizeof *vel);
+    int *emark = sp_calloc((size_t)ne + 1, sizeof *emark);
+    cand *cands = sp_malloc((size_t)(ne + 1) * sizeof *cands);
     surf S = {{0}, NULL, 0, 0, 0};
-    S.vcount = calloc((size_t)nv + 1, sizeof *S.vcount);
+    S.vcount = sp_calloc((size_t)nv + 1, sizeof *S.vcount);
     buf star = {0, 0, 0, sizeof(int)}, after = {0, 0, 0, sizeof(int)},
         fb = {0, 0, 0, sizeof(face3)}, tb = {0, 0, 0, sizeof(int)},
         ta = {0, 0, 0, sizeof(int)};
@@ -251,7 +252,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
     for (int i = 0; i < nv; i++)
         vstart[i + 1] += vstart[i];
     {
-        int *fill = malloc((size_t)(nv + 1) * sizeof *fill);
+        int *fill = sp_malloc((size_t)(nv + 1) * sizeof *fill);
         if (!fill)
             goto nomem;
         memcpy(fill, vstart, (size_t)nv * sizeof *fill);
@@ -374,7 +375,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
             continue;
         /* no duplicate elements among the changed ones */
         free(sortd);
-        if (!(sortd = malloc((size_t)4 * nafter * sizeof *sortd)))
+        if (!(sortd = sp_malloc((size_t)4 * nafter * sizeof *sortd)))
             goto nomem;
         memcpy(sortd, after.p, (size_t)4 * nafter * sizeof *sortd);
         for (int i = 0; i < nafter; i++)
@@ -414,7 +415,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
             continue;
         /* faces of the changed elements: at most two each; the new surface */
         {
-            int *seq = malloc((size_t)(nafter + 1) * sizeof *seq);
+            int *seq = sp_malloc((size_t)(nafter + 1) * sizeof *seq);
             if (!seq)
                 goto nomem;
             for (int i = 0; i < nafter; i++)
@@ -475,9 +476,9 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
     /* ---- rebuild: compact vertices and elements into new arrays */
     {
         int nv2 = 0, ne2 = 0, fail = 0, nf = m->nfields, ns = m->nsets;
-        int *newv = malloc((size_t)(nv + 1) * sizeof *newv);
-        int *oldv = malloc((size_t)(nv + 1) * sizeof *oldv);
-        int *olde = malloc((size_t)(ne + 1) * sizeof *olde);
+        int *newv = sp_malloc((size_t)(nv + 1) * sizeof *newv);
+        int *oldv = sp_malloc((size_t)(nv + 1) * sizeof *oldv);
+        int *olde = sp_malloc((size_t)(ne + 1) * sizeof *olde);
         if (!newv || !oldv || !olde) {
             free(newv);
             free(oldv);
@@ -493,7 +494,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
             if (alive[e])
                 olde[ne2++] = e;
         /* the partner b of a survivor a (for means) */
-        int *partner = malloc((size_t)(nv + 1) * sizeof *partner);
+        int *partner = sp_malloc((size_t)(nv + 1) * sizeof *partner);
         sp_mesh_next nx;
         if (sp_mesh_next_init(&nx, m, nv2, ne2) || !partner)
             fail = 1;
@@ -540,7 +541,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
             int n = 0;
             for (int i = 0; i < nv2; i++)
                 n += mark[oldv[i]];
-            int *sv = nx.sv[s] = malloc((size_t)(n + 1) * sizeof *sv);
+            int *sv = nx.sv[s] = sp_malloc((size_t)(n + 1) * sizeof *sv);
             if (!sv) {
                 fail = 1;
                 break;

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "internal.h"
+#include "memory.h"
 
 int sprout_field_count(const sprout_mesh *m) { return m ? m->nfields : 0; }
 
@@ -49,7 +50,7 @@ int sprout_field_add(sprout_ctx *ctx, sprout_mesh *m, const char *name, int *ind
     }
     if (m->nfields == m->capfields) {
         int cap = m->capfields ? 2 * m->capfields : 8;
-        sp_field *nf = realloc(m->fields, (size_t)cap * sizeof *nf);
+        sp_field *nf = sp_realloc(m->fields, (size_t)cap * sizeof *nf);
         if (!nf)
             return sp_error(ctx, SPROUT_ENOMEM, "out of memory adding morphogen");
         m->fields = nf;
@@ -58,7 +59,7 @@ int sprout_field_add(sprout_ctx *ctx, sprout_mesh *m, const char *name, int *ind
     sp_field *fd = &m->fields[m->nfields];
     memset(fd, 0, sizeof *fd);
     memcpy(fd->name, name, len + 1);
-    if (!(fd->v = calloc((size_t)m->nv, sizeof *fd->v)))
+    if (!(fd->v = sp_calloc((size_t)m->nv, sizeof *fd->v)))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory adding morphogen");
     *index = m->nfields++;
     return SPROUT_OK;
@@ -141,7 +142,7 @@ double *sprout_field_production(sprout_ctx *ctx, sprout_mesh *m, int f)
     if (check_field(ctx, m, f))
         return NULL;
     sp_field *fd = &m->fields[f];
-    if (!fd->prod && !(fd->prod = calloc((size_t)m->nv, sizeof *fd->prod)))
+    if (!fd->prod && !(fd->prod = sp_calloc((size_t)m->nv, sizeof *fd->prod)))
         sp_error(ctx, SPROUT_ENOMEM, "out of memory");
     return fd->prod;
 }
@@ -159,7 +160,7 @@ int sprout_field_clamp(sprout_ctx *ctx, sprout_mesh *m, int f, int v, int on)
         return sp_error(ctx, SPROUT_EINVAL, "clamp %s: vertex %d out of range (mesh has %d)",
                         m->fields[f].name, v, m->nv);
     sp_field *fd = &m->fields[f];
-    if (!fd->clamp && !(fd->clamp = calloc((size_t)m->nv, 1)))
+    if (!fd->clamp && !(fd->clamp = sp_calloc((size_t)m->nv, 1)))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
     fd->clamp[v] = on ? 1 : 0;
     return SPROUT_OK;

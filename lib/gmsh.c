@@ -35,6 +35,7 @@
 
 #include "element.h"
 #include "internal.h"
+#include "memory.h"
 
 /* ------------------------------------------------------------ element types */
 
@@ -149,7 +150,7 @@ static int grow(parser *P, void *pp, int *cap, int need, size_t elsize)
         nc = INT_MAX;
     if (nc > SIZE_MAX / elsize)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
-    void *q = realloc(*p, nc * elsize);
+    void *q = sp_realloc(*p, nc * elsize);
     if (!q)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
     *p = q;
@@ -188,7 +189,7 @@ static int keymap_put(parser *P, keymap *h, int dim, long long tag, int val)
         size_t nc = h->cap ? 2 * h->cap : 64;
         if (nc > SIZE_MAX / sizeof(kslot))
             return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
-        kslot *ns = malloc(nc * sizeof *ns);
+        kslot *ns = sp_malloc(nc * sizeof *ns);
         if (!ns)
             return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
         for (size_t i = 0; i < nc; i++)
@@ -220,7 +221,7 @@ static int read_line(parser *P)
     size_t len = 0;
     if (!P->buf) {
         P->cap = 256;
-        P->buf = malloc(P->cap);
+        P->buf = sp_malloc(P->cap);
         if (!P->buf)
             return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
     }
@@ -244,7 +245,7 @@ static int read_line(parser *P)
             continue; /* a NUL byte inside the line: take what we have */
         if (P->cap > SIZE_MAX / 2)
             return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
-        char *q = realloc(P->buf, P->cap * 2);
+        char *q = sp_realloc(P->buf, P->cap * 2);
         if (!q)
             return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
         P->buf = q;
@@ -499,7 +500,7 @@ static int read_physical_names(parser *P)
         rc = grow(P, &P->names, &P->capnames, P->nnames + 1, sizeof(physname));
         if (rc)
             break;
-        char *name = malloc(len + 1);
+        char *name = sp_malloc(len + 1);
         if (!name) {
             rc = sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
             break;
@@ -553,7 +554,7 @@ static int read_entities(parser *P)
             e->dim = d;
             e->tag = tag;
             e->nphys = 0;
-            e->phys = malloc((size_t)nphys * sizeof(long));
+            e->phys = sp_malloc((size_t)nphys * sizeof(long));
             if (!e->phys) {
                 rc = sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
                 break;
@@ -615,7 +616,7 @@ static int finish_nodes(parser *P, long section_line)
         if (P->ntag[i].tag == P->ntag[i - 1].tag)
             return sp_error(P->ctx, SPROUT_EPARSE, "%s:%ld: node tag %lld defined twice in $Nodes",
                             P->path, section_line, P->ntag[i].tag);
-    double *x = malloc((size_t)(P->nn ? P->nn : 1) * 3 * sizeof(double));
+    double *x = sp_malloc((size_t)(P->nn ? P->nn : 1) * 3 * sizeof(double));
     if (!x)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
     for (int i = 0; i < P->nn; i++)
@@ -974,7 +975,7 @@ static int cmp_tetkey(const void *a, const void *b)
  * *ne receives the number of elements. */
 static int merge_repeated_tets(parser *P, int *uniq, int *ne)
 {
-    tetkey *key = malloc((size_t)P->nt * sizeof *key);
+    tetkey *key = sp_malloc((size_t)P->nt * sizeof *key);
     if (!key)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
     for (int i = 0; i < P->nt; i++) {
@@ -1044,7 +1045,7 @@ static int set_ids(parser *P, int only3, int *sid, int *nsets)
     size_t cap = 16;
     while (cap < 2 * (size_t)P->ngroups)
         cap *= 2;
-    int *slot = malloc(cap * sizeof *slot);
+    int *slot = sp_malloc(cap * sizeof *slot);
     if (!slot)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
     for (size_t i = 0; i < cap; i++)
@@ -1079,7 +1080,7 @@ static int set_ids(parser *P, int only3, int *sid, int *nsets)
 static int add_sets(parser *P, sprout_mesh *m, const int *newid, const int *uniq, int elements)
 {
     int nsets = 0, rc;
-    int *sid = malloc(((size_t)P->ngroups + 1) * sizeof *sid);
+    int *sid = sp_malloc(((size_t)P->ngroups + 1) * sizeof *sid);
     if (!sid)
         return sp_error(P->ctx, SPROUT_ENOMEM, "%s: out of memory", P->path);
     rc = set_ids(P, elements, sid, &nsets);
@@ -1087,8 +1088,8 @@ static int add_sets(parser *P, sprout_mesh *m, const int *newid, const int *uniq
     int *first = NULL, *all = NULL;
     if (rc)
         goto done;
-    start = calloc((size_t)nsets + 1, sizeof *start);
-    first = malloc(((size_t)nsets + 1) * sizeof *first);
+    start = sp_calloc((size_t)nsets + 1, sizeof *start);
+    first = sp_malloc(((size_t)nsets + 1) * sizeof *first);
     if (!start || !first)
         goto nomem;
     for (int gi = P->ngroups - 1; gi >= 0; gi--)
@@ -1099,8 +1100,8 @@ static int add_sets(parser *P, sprout_mesh *m, const int *newid, const int *uniq
         }
     for (int s = 0; s < nsets; s++)
         start[s + 1] += start[s];
-    all = malloc((start[nsets] ? start[nsets] : 1) * sizeof *all);
-    size_t *fill = malloc(((size_t)nsets + 1) * sizeof *fill);
+    all = sp_malloc((start[nsets] ? start[nsets] : 1) * sizeof *all);
+    size_t *fill = sp_malloc(((size_t)nsets + 1) * sizeof *fill);
     if (!all || !fill) {
         free(fill);
         goto nomem;
@@ -1217,7 +1218,7 @@ static int build(parser *P, sprout_mesh **out)
         sp_log(P->ctx, "%s: ignored %ld volume elements that are not linear tetrahedra",
                P->path, P->n_other3d + P->n_tet10);
 
-    newid = malloc((size_t)P->nn * sizeof(int));
+    newid = sp_malloc((size_t)P->nn * sizeof(int));
     if (!newid)
         goto nomem;
     for (int i = 0; i < P->nn; i++)
@@ -1254,15 +1255,15 @@ static int build(parser *P, sprout_mesh **out)
         goto done;
     }
 
-    uniq = malloc((size_t)P->nt * sizeof(int));
+    uniq = sp_malloc((size_t)P->nt * sizeof(int));
     if (!uniq)
         goto nomem;
     rc = merge_repeated_tets(P, uniq, &ne);
     if (rc)
         goto done;
-    x = malloc((size_t)nv * 3 * sizeof(double));
-    conn = malloc((size_t)ne * npe * sizeof(int));
-    listing = malloc((size_t)ne * sizeof(int));
+    x = sp_malloc((size_t)nv * 3 * sizeof(double));
+    conn = sp_malloc((size_t)ne * npe * sizeof(int));
+    listing = sp_malloc((size_t)ne * sizeof(int));
     if (!x || !conn || !listing)
         goto nomem;
     for (int i = 0; i < P->nn; i++)
@@ -1325,7 +1326,7 @@ static int build_surface(parser *P, double thickness, sprout_mesh **out)
                       P->path);
         goto done;
     }
-    newid = malloc((size_t)P->nn * sizeof(int));
+    newid = sp_malloc((size_t)P->nn * sizeof(int));
     if (!newid)
         goto nomem;
     for (int i = 0; i < P->nn; i++)
@@ -1353,15 +1354,15 @@ static int build_surface(parser *P, double thickness, sprout_mesh **out)
             goto done;
         }
     }
-    uniq = malloc((size_t)P->nt * sizeof(int));
+    uniq = sp_malloc((size_t)P->nt * sizeof(int));
     if (!uniq)
         goto nomem;
     rc = merge_repeated_tets(P, uniq, &ne);
     if (rc)
         goto done;
-    x = malloc((size_t)nv * 3 * sizeof(double));
-    conn = malloc((size_t)ne * 3 * sizeof(int));
-    listing = malloc((size_t)ne * sizeof(int));
+    x = sp_malloc((size_t)nv * 3 * sizeof(double));
+    conn = sp_malloc((size_t)ne * 3 * sizeof(int));
+    listing = sp_malloc((size_t)ne * sizeof(int));
     if (!x || !conn || !listing)
         goto nomem;
     for (int i = 0; i < P->nn; i++)
@@ -1542,7 +1543,7 @@ int sprout_write_msh(sprout_ctx *ctx, const sprout_mesh *m, const char *path)
     if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
         return sp_error(ctx, SPROUT_EINVAL, "%s: path too long", path);
     /* cursor into each (sorted) element set while walking the elements */
-    int *cur = calloc((size_t)m->nesets + 1, sizeof *cur);
+    int *cur = sp_calloc((size_t)m->nesets + 1, sizeof *cur);
     if (!cur)
         return sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
     long nel = 0;

@@ -13,6 +13,7 @@
 #include "internal.h"
 #include "element.h"
 #include "linalg3.h"
+#include "memory.h"
 #include "parallel.h"
 
 static const char *ROLE_NAMES[SP_F_NROLES] = {"KPAR", "KPAR2", "KPER", "POL", "POL2"};
@@ -82,7 +83,7 @@ int sp_mesh_build_topology(sprout_ctx *ctx, sprout_mesh *m)
     if (m->type != SPROUT_T4)
         return sp_element_build_topology(ctx, m);
     int nf = 4 * m->ne;
-    face_key *f = malloc((size_t)nf * sizeof *f);
+    face_key *f = sp_malloc((size_t)nf * sizeof *f);
     if (!f)
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
     for (int e = 0; e < m->ne; e++)
@@ -113,8 +114,8 @@ int sp_mesh_build_topology(sprout_ctx *ctx, sprout_mesh *m)
     }
     free(m->surf);
     free(m->on_surface);
-    m->surf = malloc((size_t)(3 * nsurf + 1) * sizeof *m->surf);
-    m->on_surface = calloc((size_t)m->nv + 1, 1);
+    m->surf = sp_malloc((size_t)(3 * nsurf + 1) * sizeof *m->surf);
+    m->on_surface = sp_calloc((size_t)m->nv + 1, 1);
     if (!m->surf || !m->on_surface) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
         goto done;
@@ -182,8 +183,8 @@ static void fault_set(sp_mesh_fault *f, int e0, int e1, int v)
 static int sorted_faces(sprout_ctx *ctx, int nv, int ne, const int *conn, vface **pf,
                         int **poff)
 {
-    int *off = calloc((size_t)nv + 1, sizeof *off);
-    vface *f = malloc((size_t)4 * ne * sizeof *f);
+    int *off = sp_calloc((size_t)nv + 1, sizeof *off);
+    vface *f = sp_malloc((size_t)4 * ne * sizeof *f);
     if (!off || !f) {
         free(off);
         free(f);
@@ -199,7 +200,7 @@ static int sorted_faces(sprout_ctx *ctx, int nv, int ne, const int *conn, vface 
         }
     for (int v = 0; v < nv; v++)
         off[v + 1] += off[v];
-    int *fill = malloc((size_t)nv * sizeof *fill);
+    int *fill = sp_malloc((size_t)nv * sizeof *fill);
     if (!fill) {
         free(off);
         free(f);
@@ -314,9 +315,9 @@ static int validate_faces(sprout_ctx *ctx, int nv, int ne, const int *conn,
         return rc;
     /* corner 4e+k (vertex conn[4e+k] of element e) is joined to the corner of
      * the same vertex in each face neighbour: one class per fan */
-    int *corner = malloc((size_t)4 * ne * sizeof *corner);
-    int *piece = malloc((size_t)ne * sizeof *piece);
-    int *fans = calloc((size_t)nv, sizeof *fans);
+    int *corner = sp_malloc((size_t)4 * ne * sizeof *corner);
+    int *piece = sp_malloc((size_t)ne * sizeof *piece);
+    int *fans = sp_calloc((size_t)nv, sizeof *fans);
     if (!corner || !piece || !fans) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory checking the mesh");
         goto done;
@@ -377,9 +378,9 @@ static int validate_prism_faces(sprout_ctx *ctx, int nv, int ne, const int *conn
 {
     sp_p6_face *f = NULL;
     int rc = SPROUT_OK, nf = 5 * ne;
-    int *corner = malloc((size_t)6 * ne * sizeof *corner);
-    int *piece = malloc((size_t)ne * sizeof *piece);
-    int *fans = calloc((size_t)nv, sizeof *fans);
+    int *corner = sp_malloc((size_t)6 * ne * sizeof *corner);
+    int *piece = sp_malloc((size_t)ne * sizeof *piece);
+    int *fans = sp_calloc((size_t)nv, sizeof *fans);
     if (!corner || !piece || !fans || sp_p6_faces(conn, ne, &f)) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory checking the mesh");
         goto done;
@@ -609,7 +610,7 @@ int sp_mesh_create(sprout_ctx *ctx, int type, int nv, double *x, int ne, int *co
 {
     *out = NULL;
     int rc = SPROUT_OK;
-    sprout_mesh *m = calloc(1, sizeof *m);
+    sprout_mesh *m = sp_calloc(1, sizeof *m);
     if (!m) {
         free(x);
         free(conn);
@@ -624,8 +625,8 @@ int sp_mesh_create(sprout_ctx *ctx, int type, int nv, double *x, int ne, int *co
     m->conn = conn;
     if ((rc = sp_mesh_validate(ctx, type, nv, x, ne, conn, NULL)))
         goto fail;
-    m->x0 = malloc((size_t)3 * nv * sizeof *m->x0);
-    m->resid = calloc((size_t)SP_RESID_N * ne * sp_element_nqp(type), sizeof *m->resid);
+    m->x0 = sp_malloc((size_t)3 * nv * sizeof *m->x0);
+    m->resid = sp_calloc((size_t)SP_RESID_N * ne * sp_element_nqp(type), sizeof *m->resid);
     if (!m->x0 || !m->resid) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory creating mesh");
         goto fail;
@@ -669,8 +670,8 @@ int sprout_mesh_from_arrays(sprout_ctx *ctx, int type, int nv, const double *xyz
         return sp_error(ctx, SPROUT_EINVAL, "mesh_from_arrays: empty mesh");
     if (type != SPROUT_T4 && type != SPROUT_P6)
         return sp_error(ctx, SPROUT_EINVAL, "unknown element type %d", type);
-    double *x = malloc((size_t)3 * nv * sizeof *x);
-    int *c = malloc((size_t)type * ne * sizeof *c);
+    double *x = sp_malloc((size_t)3 * nv * sizeof *x);
+    int *c = sp_malloc((size_t)type * ne * sizeof *c);
     if (!x || !c) {
         free(x);
         free(c);
@@ -769,7 +770,7 @@ static int sets_room(sp_set **sets, int n)
 {
     if (n & (n - 1)) /* not a power of two: below capacity */
         return 0;
-    sp_set *s = realloc(*sets, (size_t)(n ? 2 * n : 1) * sizeof *s);
+    sp_set *s = sp_realloc(*sets, (size_t)(n ? 2 * n : 1) * sizeof *s);
     if (!s)
         return -1;
     *sets = s;
@@ -783,7 +784,7 @@ int sp_mesh_add_set(sprout_ctx *ctx, sprout_mesh *m, const char *name, int n, co
     sp_set *s;
     s = &m->sets[m->nsets];
     s->name = strdup(name);
-    s->verts = malloc((size_t)(n > 0 ? n : 1) * sizeof *s->verts);
+    s->verts = sp_malloc((size_t)(n > 0 ? n : 1) * sizeof *s->verts);
     if (!s->name || !s->verts) {
         free(s->name);
         free(s->verts);
@@ -840,7 +841,7 @@ int sp_mesh_add_element_set(sprout_ctx *ctx, sprout_mesh *m, const char *name, i
     sp_set *s;
     s = &m->esets[m->nesets];
     s->name = strdup(name);
-    s->verts = malloc((size_t)(n > 0 ? n : 1) * sizeof *s->verts);
+    s->verts = sp_malloc((size_t)(n > 0 ? n : 1) * sizeof *s->verts);
     if (!s->name || !s->verts) {
         free(s->name);
         free(s->verts);
@@ -893,7 +894,7 @@ int sprout_mesh_fix(sprout_ctx *ctx, sprout_mesh *m, int v, int mask)
         return sp_error(ctx, SPROUT_EINVAL, "fix: vertex %d out of range (mesh has %d)", v, m->nv);
     if (mask < 0 || mask > 7)
         return sp_error(ctx, SPROUT_EINVAL, "fix: axis mask %d out of range 0..7", mask);
-    if (!m->fixed && !(m->fixed = calloc((size_t)m->nv, 1)))
+    if (!m->fixed && !(m->fixed = sp_calloc((size_t)m->nv, 1)))
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
     m->fixed[v] = (unsigned char)mask;
     m->nfixed = 0;
@@ -913,7 +914,7 @@ int sprout_mesh_set_element_young(sprout_ctx *ctx, sprout_mesh *m, int e, double
     if (!(E > 0) || !isfinite(E))
         return sp_error(ctx, SPROUT_EINVAL, "element %d: Young's modulus must be positive (got %g)", e, E);
     if (!m->young) {
-        if (!(m->young = malloc((size_t)m->ne * sizeof *m->young)))
+        if (!(m->young = sp_malloc((size_t)m->ne * sizeof *m->young)))
             return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
         for (int i = 0; i < m->ne; i++)
             m->young[i] = NAN; /* NaN: use the option value */
@@ -929,7 +930,7 @@ static const double *resid_full(sprout_mesh *m)
     if (m->resid_full)
         return m->resid_full;
     size_t np = (size_t)m->ne * (size_t)sp_element_nqp(m->type);
-    double *v = malloc(9 * np * sizeof *v + 1);
+    double *v = sp_malloc(9 * np * sizeof *v + 1);
     if (!v)
         return NULL;
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (np >= SP_PAR_MIN))
@@ -962,10 +963,10 @@ const double *sprout_mesh_output(const sprout_mesh *m, enum sprout_output which)
         return m->out_full[k];
     size_t ne = (size_t)m->ne;
     if (!src) /* all zeros, not stored */
-        return ((sprout_mesh *)m)->out_full[k] = calloc((size_t)nc * ne + 1, sizeof(double));
+        return ((sprout_mesh *)m)->out_full[k] = sp_calloc((size_t)nc * ne + 1, sizeof(double));
     /* the double copy the contract promises, made once per step; the mesh
      * belongs to one thread at a time, so filling its cache here is safe */
-    double *v = malloc((size_t)nc * ne * sizeof *v + 1);
+    double *v = sp_malloc((size_t)nc * ne * sizeof *v + 1);
     if (!v)
         return NULL;
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (ne >= SP_PAR_MIN))

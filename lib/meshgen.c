@@ -45,6 +45,7 @@
 #include <string.h>
 
 #include "internal.h"
+#include "memory.h"
 
 /* ------------------------------------------------------------ small helpers */
 
@@ -118,8 +119,8 @@ int sprout_mesh_box(sprout_ctx *ctx, const double half[3], const int n[3],
                         nx, ny, nz, nvd, ned, SP_MESH_MAX_VERTICES,
                         sp_mesh_max_elements(SPROUT_T4));
     int nv = (int)nvd, ne = (int)ned;
-    double *x = malloc(sizeof *x * 3 * (size_t)nv);
-    int *conn = malloc(sizeof *conn * 4 * (size_t)ne);
+    double *x = sp_malloc(sizeof *x * 3 * (size_t)nv);
+    int *conn = sp_malloc(sizeof *conn * 4 * (size_t)ne);
     if (!x || !conn) {
         free(x);
         free(conn);
@@ -283,7 +284,7 @@ static int mg_emit(mg_out *o, int a, int b, int c, int d)
     if (o->ne == o->cap) {
         int cap = o->cap ? 2 * o->cap : 4096;
         if (cap > INT_MAX / 4) return -1;
-        int *p = realloc(o->conn, sizeof *p * 4 * (size_t)cap);
+        int *p = sp_realloc(o->conn, sizeof *p * 4 * (size_t)cap);
         if (!p) return -1;
         o->conn = p;
         o->cap = cap;
@@ -523,10 +524,10 @@ int sprout_mesh_sphere(sprout_ctx *ctx, double radius, int resolution, sprout_me
     mg_out o = {0, 0, NULL};
     double *bestd = NULL, *x = NULL;
     int *map = NULL, *conn = NULL;
-    L.sign = malloc((size_t)nlat);
-    L.warp = malloc(sizeof(int) * (size_t)nlat);
-    L.cut = malloc(sizeof(int) * 7 * (size_t)nlat);
-    bestd = malloc(sizeof(double) * (size_t)nlat);
+    L.sign = sp_malloc((size_t)nlat);
+    L.warp = sp_malloc(sizeof(int) * (size_t)nlat);
+    L.cut = sp_malloc(sizeof(int) * 7 * (size_t)nlat);
+    bestd = sp_malloc(sizeof(double) * (size_t)nlat);
     if (!L.sign || !L.warp || !L.cut || !bestd) goto nomem;
 
     /* 1. labels, exactly */
@@ -552,7 +553,7 @@ int sprout_mesh_sphere(sprout_ctx *ctx, double radius, int resolution, sprout_me
             if (qid < 0 || L.sign[qid] == 0 || L.sign[qid] == L.sign[id]) continue;
             if (L.ncut == L.capcut) {
                 int cap = L.capcut ? 2 * L.capcut : 4096;
-                double *p = realloc(L.cutx, sizeof(double) * 3 * (size_t)cap);
+                double *p = sp_realloc(L.cutx, sizeof(double) * 3 * (size_t)cap);
                 if (!p) goto nomem;
                 L.cutx = p;
                 L.capcut = cap;
@@ -630,14 +631,14 @@ int sprout_mesh_sphere(sprout_ctx *ctx, double radius, int resolution, sprout_me
      * points in edge order; positions; orientation. */
     {
         size_t nmap = (size_t)nlat + (size_t)L.ncut;
-        map = malloc(sizeof(int) * nmap);
+        map = sp_malloc(sizeof(int) * nmap);
         if (!map) goto nomem;
         for (size_t i = 0; i < nmap; i++) map[i] = -1;
         for (size_t i = 0; i < 4 * (size_t)o.ne; i++) map[o.conn[i]] = 0;
         int nv = 0;
         for (size_t i = 0; i < nmap; i++)
             if (map[i] == 0) map[i] = nv++;
-        x = malloc(sizeof(double) * 3 * (size_t)(nv ? nv : 1));
+        x = sp_malloc(sizeof(double) * 3 * (size_t)(nv ? nv : 1));
         if (!x) goto nomem;
         for (size_t i = 0; i < nmap; i++)
             if (map[i] >= 0) mg_vpos(&L, (int)i, x + 3 * (size_t)map[i]);
@@ -696,9 +697,9 @@ int sp_mesh_extrude_at(sprout_ctx *ctx, const char *who, int nb, const double *x
             return sp_error(ctx, SPROUT_EMESH,
                             "%s: triangle %d (0-based) refers to vertex %d, but there are %d", who,
                             k / 3, tri[k], nb);
-    double *n = calloc(3 * (size_t)nb, sizeof *n);
-    double *x = malloc(6 * (size_t)nb * sizeof *x);
-    int *conn = malloc(6 * (size_t)nt * sizeof *conn);
+    double *n = sp_calloc(3 * (size_t)nb, sizeof *n);
+    double *x = sp_malloc(6 * (size_t)nb * sizeof *x);
+    int *conn = sp_malloc(6 * (size_t)nt * sizeof *conn);
     if (!n || !x || !conn) {
         free(n);
         free(x);
@@ -789,8 +790,8 @@ int sprout_mesh_sheet(sprout_ctx *ctx, double lx, double ly, double thickness, i
     if ((double)(nx + 1.0) * (ny + 1.0) > INT_MAX / 4 || 2.0 * nx * (double)ny > INT_MAX / 6)
         return sp_error(ctx, SPROUT_EINVAL, "sheet: %d x %d cells is too many", nx, ny);
     int nb = (nx + 1) * (ny + 1), nt = 2 * nx * ny;
-    double *x = malloc(3 * (size_t)nb * sizeof *x);
-    int *tri = malloc(3 * (size_t)nt * sizeof *tri);
+    double *x = sp_malloc(3 * (size_t)nb * sizeof *x);
+    int *tri = sp_malloc(3 * (size_t)nt * sizeof *tri);
     if (!x || !tri) {
         free(x);
         free(tri);
@@ -838,8 +839,8 @@ int sprout_mesh_disc(sprout_ctx *ctx, double radius, double thickness, int resol
     /* rings k = 1..n of 6k vertices at radius R k / n around the centre;
      * between rings k-1 and k, 6(2k-1) triangles */
     int n = resolution, nb = 1 + 3 * n * (n + 1), nt = 6 * n * n;
-    double *x = malloc(3 * (size_t)nb * sizeof *x);
-    int *tri = malloc(3 * (size_t)nt * sizeof *tri);
+    double *x = sp_malloc(3 * (size_t)nb * sizeof *x);
+    int *tri = sp_malloc(3 * (size_t)nt * sizeof *tri);
     if (!x || !tri) {
         free(x);
         free(tri);
@@ -915,8 +916,8 @@ int sprout_mesh_perturb(sprout_ctx *ctx, const sprout_mesh *m, double amplitude,
     if (!(amplitude >= 0) || !isfinite(amplitude))
         return sp_error(ctx, SPROUT_EINVAL,
                         "perturb: amplitude must be >= 0 and finite (got %g)", amplitude);
-    double *x = malloc(3 * (size_t)m->nv * sizeof *x);
-    int *conn = malloc((size_t)m->type * m->ne * sizeof *conn);
+    double *x = sp_malloc(3 * (size_t)m->nv * sizeof *x);
+    int *conn = sp_malloc((size_t)m->type * m->ne * sizeof *conn);
     if (!x || !conn) {
         free(x);
         free(conn);

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 
 #include "internal.h"
+#include "memory.h"
 
 int sp_team_max(void)
 {
@@ -198,7 +199,7 @@ void sp_par_sum(int n, int width, sp_chunk_sum_fn fn, void *ud, double *total)
 {
     int nc = (n + SP_PAR_CHUNK - 1) / SP_PAR_CHUNK;
     size_t np = (size_t)nc * width;
-    double stack[SP_PAR_STACK], *part = np <= SP_PAR_STACK ? stack : malloc(np * sizeof *part);
+    double stack[SP_PAR_STACK], *part = np <= SP_PAR_STACK ? stack : sp_malloc(np * sizeof *part);
     for (int k = 0; k < width; k++)
         total[k] = 0;
     if (!part) {

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "element.h"
+#include "memory.h"
 #include "rebuild.h"
 
 /* The per-element arrays: young, resid and the element outputs (as
@@ -54,41 +55,41 @@ int sp_mesh_next_init(sp_mesh_next *n, const sprout_mesh *m, int nv2, int ne2)
     n->ne = ne2;
     n->nf = m->nfields;
     n->ns = m->nsets;
-    n->conn = malloc((size_t)4 * ne2 * sizeof *n->conn);
-    n->x = malloc((size_t)3 * nv2 * sizeof *n->x);
-    n->x0 = malloc((size_t)3 * nv2 * sizeof *n->x0);
-    n->fv = calloc((size_t)n->nf + 1, sizeof *n->fv);
-    n->fp = calloc((size_t)n->nf + 1, sizeof *n->fp);
-    n->fc = calloc((size_t)n->nf + 1, sizeof *n->fc);
-    n->sv = calloc((size_t)n->ns + 1, sizeof *n->sv);
-    n->sn = calloc((size_t)n->ns + 1, sizeof *n->sn);
+    n->conn = sp_malloc((size_t)4 * ne2 * sizeof *n->conn);
+    n->x = sp_malloc((size_t)3 * nv2 * sizeof *n->x);
+    n->x0 = sp_malloc((size_t)3 * nv2 * sizeof *n->x0);
+    n->fv = sp_calloc((size_t)n->nf + 1, sizeof *n->fv);
+    n->fp = sp_calloc((size_t)n->nf + 1, sizeof *n->fp);
+    n->fc = sp_calloc((size_t)n->nf + 1, sizeof *n->fc);
+    n->sv = sp_calloc((size_t)n->ns + 1, sizeof *n->sv);
+    n->sn = sp_calloc((size_t)n->ns + 1, sizeof *n->sn);
     if (!n->conn || !n->x || !n->x0 || !n->fv || !n->fp || !n->fc || !n->sv || !n->sn)
         return -1;
     for (int f = 0; f < n->nf; f++) {
         const sp_field *F = &m->fields[f];
-        if (!(n->fv[f] = malloc((size_t)nv2 * sizeof *n->fv[f] + 1)))
+        if (!(n->fv[f] = sp_malloc((size_t)nv2 * sizeof *n->fv[f] + 1)))
             return -1;
-        if (F->prod && !(n->fp[f] = malloc((size_t)nv2 * sizeof *n->fp[f] + 1)))
+        if (F->prod && !(n->fp[f] = sp_malloc((size_t)nv2 * sizeof *n->fp[f] + 1)))
             return -1;
-        if (F->clamp && !(n->fc[f] = malloc((size_t)nv2 + 1)))
+        if (F->clamp && !(n->fc[f] = sp_malloc((size_t)nv2 + 1)))
             return -1;
     }
-    if (n->ns > 0 && !(n->mark = malloc((size_t)m->nv + 1)))
+    if (n->ns > 0 && !(n->mark = sp_malloc((size_t)m->nv + 1)))
         return -1;
     n->nes = m->nesets;
-    n->ev = calloc((size_t)n->nes + 1, sizeof *n->ev);
-    n->en = calloc((size_t)n->nes + 1, sizeof *n->en);
+    n->ev = sp_calloc((size_t)n->nes + 1, sizeof *n->ev);
+    n->en = sp_calloc((size_t)n->nes + 1, sizeof *n->en);
     if (!n->ev || !n->en)
         return -1;
-    if (n->nes > 0 && !(n->emark = malloc((size_t)m->ne + 1)))
+    if (n->nes > 0 && !(n->emark = sp_malloc((size_t)m->ne + 1)))
         return -1;
-    if (m->fixed && !(n->fixed = malloc((size_t)nv2 + 1)))
+    if (m->fixed && !(n->fixed = sp_malloc((size_t)nv2 + 1)))
         return -1;
     for (int k = 0; k < SP_NEXT_NELEM; k++)
         if (mesh_src(m, k) &&
-            !(*next_slot(n, k) = malloc(elem_size(k) * (size_t)ne2 + 1)))
+            !(*next_slot(n, k) = sp_malloc(elem_size(k) * (size_t)ne2 + 1)))
             return -1;
-    if (m->out_u && !(n->out_u = malloc((size_t)3 * nv2 * sizeof *n->out_u + 1)))
+    if (m->out_u && !(n->out_u = sp_malloc((size_t)3 * nv2 * sizeof *n->out_u + 1)))
         return -1;
     return 0;
 }
@@ -171,7 +172,7 @@ void sp_mesh_next_copy_elements(sp_mesh_next *n, const sprout_mesh *m, const int
         for (int i = 0; i < n->ne; i++)
             cnt += n->emark[from[i]];
         free(n->ev[s]);
-        if (!(n->ev[s] = malloc((size_t)(cnt + 1) * sizeof *n->ev[s])))
+        if (!(n->ev[s] = sp_malloc((size_t)(cnt + 1) * sizeof *n->ev[s])))
             return; /* reported by the commit */
         n->en[s] = 0;
         for (int i = 0; i < n->ne; i++)

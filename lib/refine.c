@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "butterfly.h"
+#include "memory.h"
 #include "rebuild.h"
 #include "refine.h"
 
@@ -37,8 +38,8 @@ int sp_edges_build(sprout_ctx *ctx, const sprout_mesh *m, sp_edges *E)
 {
     memset(E, 0, sizeof *E);
     int cap = m->ne + m->nv + 16;
-    E->v = malloc((size_t)2 * cap * sizeof *E->v);
-    E->tet_edge = malloc((size_t)6 * m->ne * sizeof *E->tet_edge);
+    E->v = sp_malloc((size_t)2 * cap * sizeof *E->v);
+    E->tet_edge = sp_malloc((size_t)6 * m->ne * sizeof *E->tet_edge);
     if (!E->v || !E->tet_edge || sp_ehash_init(&E->h, (size_t)cap))
         goto nomem;
     for (int e = 0; e < m->ne; e++) {
@@ -51,7 +52,7 @@ int sp_edges_build(sprout_ctx *ctx, const sprout_mesh *m, sp_edges *E)
             if (ins) {
                 if (E->n == cap) {
                     cap *= 2;
-                    int *nv = realloc(E->v, (size_t)2 * cap * sizeof *nv);
+                    int *nv = sp_realloc(E->v, (size_t)2 * cap * sizeof *nv);
                     if (!nv)
                         goto nomem;
                     E->v = nv;
@@ -334,14 +335,14 @@ int sp_refine_selected(sprout_ctx *ctx, sprout_mesh *m, sp_edges *E, unsigned ch
         return sp_error(ctx, SPROUT_EINVAL, "refinement needs a tetrahedral mesh (this one is P%d)",
                         m->type);
     int rc = SPROUT_OK, nv = m->nv, ne = m->ne;
-    int *enew = malloc((size_t)(E->n + 1) * sizeof *enew);
-    int *parent = malloc((size_t)2 * (E->n + 1) * sizeof *parent);
-    double *xn = malloc((size_t)3 * (E->n + 1) * sizeof *xn);
-    double *x0n = malloc((size_t)3 * (E->n + 1) * sizeof *x0n);
-    double *xbf = malloc((size_t)3 * (E->n + 1) * sizeof *xbf);
-    double *x0bf = malloc((size_t)3 * (E->n + 1) * sizeof *x0bf);
-    unsigned char *usebf = calloc((size_t)E->n + 1, 1);
-    double *len = malloc((size_t)(E->n + 1) * sizeof *len);
+    int *enew = sp_malloc((size_t)(E->n + 1) * sizeof *enew);
+    int *parent = sp_malloc((size_t)2 * (E->n + 1) * sizeof *parent);
+    double *xn = sp_malloc((size_t)3 * (E->n + 1) * sizeof *xn);
+    double *x0n = sp_malloc((size_t)3 * (E->n + 1) * sizeof *x0n);
+    double *xbf = sp_malloc((size_t)3 * (E->n + 1) * sizeof *xbf);
+    double *x0bf = sp_malloc((size_t)3 * (E->n + 1) * sizeof *x0bf);
+    unsigned char *usebf = sp_calloc((size_t)E->n + 1, 1);
+    double *len = sp_malloc((size_t)(E->n + 1) * sizeof *len);
     sp_surface_adj *S = NULL;
     int *par = NULL;
     if (!enew || !parent || !xn || !x0n || !xbf || !x0bf || !usebf || !len) {
@@ -473,7 +474,7 @@ int sp_refine_selected(sprout_ctx *ctx, sprout_mesh *m, sp_edges *E, unsigned ch
         int nv2 = nv + nnew, fail = 0, nf = m->nfields, ns = m->nsets;
         rctx r = {m, E, enew, xn};
         sp_mesh_next nx;
-        par = malloc((size_t)ne2 * sizeof *par);
+        par = sp_malloc((size_t)ne2 * sizeof *par);
         if (sp_mesh_next_init(&nx, m, nv2, ne2) || !par) {
             sp_mesh_next_free(&nx);
             rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory refining the mesh");
@@ -522,7 +523,7 @@ int sp_refine_selected(sprout_ctx *ctx, sprout_mesh *m, sp_edges *E, unsigned ch
             int add = 0;
             for (int j = 0; j < nnew; j++)
                 add += mark[parent[2 * j]] && mark[parent[2 * j + 1]];
-            int *sv = nx.sv[s] = malloc((size_t)(st->n + add + 1) * sizeof *sv);
+            int *sv = nx.sv[s] = sp_malloc((size_t)(st->n + add + 1) * sizeof *sv);
             if (!sv) {
                 fail = 1;
                 break;
@@ -568,8 +569,8 @@ int sp_refine_pairs(sprout_ctx *ctx, sprout_mesh *m, int npairs, const int *pair
     int rc = sp_edges_build(ctx, m, &E);
     if (rc)
         return rc;
-    unsigned char *sel = calloc((size_t)E.n + 1, 1);
-    double *len = malloc((size_t)(E.n + 1) * sizeof *len);
+    unsigned char *sel = sp_calloc((size_t)E.n + 1, 1);
+    double *len = sp_malloc((size_t)(E.n + 1) * sizeof *len);
     if (!sel || !len) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory");
         goto done;
@@ -641,9 +642,9 @@ int sprout_mesh_refine(sprout_ctx *ctx, sprout_mesh *m, int *nsplit)
     int rc = sp_edges_build(ctx, m, &E);
     if (rc)
         return rc;
-    unsigned char *sel = calloc((size_t)E.n + 1, 1);
+    unsigned char *sel = sp_calloc((size_t)E.n + 1, 1);
     unsigned char *sel0 = NULL;
-    double *len = malloc((size_t)(E.n + 1) * sizeof *len);
+    double *len = sp_malloc((size_t)(E.n + 1) * sizeof *len);
     lenidx *order = NULL;
     if (!sel || !len) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory refining the mesh");
@@ -663,7 +664,7 @@ int sprout_mesh_refine(sprout_ctx *ctx, sprout_mesh *m, int *nsplit)
     }
     if (nlong == 0)
         goto done;
-    if (!(sel0 = malloc((size_t)E.n + 1))) {
+    if (!(sel0 = sp_malloc((size_t)E.n + 1))) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory refining the mesh");
         goto done;
     }
@@ -673,7 +674,7 @@ int sprout_mesh_refine(sprout_ctx *ctx, sprout_mesh *m, int *nsplit)
     if (nel > cap) {
         /* keep only the k longest long edges: the largest k (binary search)
          * whose reduced split stays within the cap */
-        if (!(order = malloc((size_t)nlong * sizeof *order))) {
+        if (!(order = sp_malloc((size_t)nlong * sizeof *order))) {
             rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory refining the mesh");
             goto done;
         }

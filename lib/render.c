@@ -24,6 +24,7 @@
 #include "element.h"
 #include "internal.h"
 #include "linalg3.h"
+#include "memory.h"
 
 /* supersampling: the scene is drawn at SS x SS samples per pixel and
  * box-filtered, which smooths the silhouettes */
@@ -543,7 +544,7 @@ static const int TET_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 static int boundary_faces(const sprout_mesh *m, bface **out)
 {
     size_t nf = (size_t)4 * m->ne;
-    bface *f = malloc(nf * sizeof *f);
+    bface *f = sp_malloc(nf * sizeof *f);
     if (!f)
         return -1;
     for (int e = 0; e < m->ne; e++)
@@ -712,7 +713,7 @@ static int boundary_polys(const sprout_mesh *m, bpoly **out)
         int nb = boundary_faces(m, &bf);
         if (nb < 0)
             return -1;
-        bpoly *p = malloc((size_t)(nb > 0 ? nb : 1) * sizeof *p);
+        bpoly *p = sp_malloc((size_t)(nb > 0 ? nb : 1) * sizeof *p);
         if (!p) {
             free(bf);
             return -1;
@@ -733,7 +734,7 @@ static int boundary_polys(const sprout_mesh *m, bpoly **out)
     if (sp_p6_faces(m->conn, m->ne, &f))
         return -1;
     int nf = 5 * m->ne, nb = 0;
-    bpoly *p = malloc((size_t)nf * sizeof *p);
+    bpoly *p = sp_malloc((size_t)nf * sizeof *p);
     if (!p) {
         free(f);
         return -1;
@@ -909,8 +910,8 @@ static int draw_p6_surface(sprout_ctx *ctx, const sprout_mesh *m, const sprout_r
                            const camera *c, const double *val, int on_cells, raster *R,
                            const bpoly *bp, int nb)
 {
-    int *start = calloc((size_t)m->nv + 1, sizeof *start), *list = NULL, *fill = NULL;
-    double *pn = malloc(3 * (size_t)(nb > 0 ? nb : 1) * sizeof *pn);
+    int *start = sp_calloc((size_t)m->nv + 1, sizeof *start), *list = NULL, *fill = NULL;
+    double *pn = sp_malloc(3 * (size_t)(nb > 0 ? nb : 1) * sizeof *pn);
     if (!start || !pn) {
         free(start);
         free(pn);
@@ -921,8 +922,8 @@ static int draw_p6_surface(sprout_ctx *ctx, const sprout_mesh *m, const sprout_r
             start[bp[f].v[j] + 1]++;
     for (int i = 0; i < m->nv; i++)
         start[i + 1] += start[i];
-    list = malloc((size_t)(start[m->nv] > 0 ? start[m->nv] : 1) * sizeof *list);
-    fill = malloc((size_t)(m->nv > 0 ? m->nv : 1) * sizeof *fill);
+    list = sp_malloc((size_t)(start[m->nv] > 0 ? start[m->nv] : 1) * sizeof *list);
+    fill = sp_malloc((size_t)(m->nv > 0 ? m->nv : 1) * sizeof *fill);
     if (!list || !fill) {
         free(start);
         free(pn);
@@ -975,7 +976,7 @@ static int draw_scene(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render
 {
     (void)L;
     bpoly *bp = NULL;
-    double *vn = calloc(3 * (size_t)m->nv, sizeof *vn);
+    double *vn = sp_calloc(3 * (size_t)m->nv, sizeof *vn);
     int nb = vn ? boundary_polys(m, &bp) : -1;
     if (nb < 0) {
         free(vn);
@@ -1063,7 +1064,7 @@ static int render(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render_opt
         if ((rc = find_field(ctx, m, o->field, &fs)))
             return rc;
         int n = fs.on_cells ? m->ne : m->nv;
-        if (!(val = malloc((size_t)(n > 0 ? n : 1) * sizeof *val)))
+        if (!(val = sp_malloc((size_t)(n > 0 ? n : 1) * sizeof *val)))
             return sp_error(ctx, SPROUT_ENOMEM, "render: out of memory");
         if ((rc = reduce_field(ctx, m, &fs, o, val, label, lablen))) {
             free(val);
@@ -1088,9 +1089,9 @@ static int render(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render_opt
     R.w = SS * o->width;
     R.h = SS * o->height;
     size_t ns = (size_t)R.w * R.h;
-    R.z = malloc(ns * sizeof *R.z);
-    R.val = malloc(ns * sizeof *R.val);
-    R.shade = malloc(ns * sizeof *R.shade);
+    R.z = sp_malloc(ns * sizeof *R.z);
+    R.val = sp_malloc(ns * sizeof *R.val);
+    R.shade = sp_malloc(ns * sizeof *R.shade);
     if (!R.z || !R.val || !R.shade) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "render: out of memory for %d x %d", o->width, o->height);
         goto done;
@@ -1227,7 +1228,7 @@ int sprout_write_png(sprout_ctx *ctx, const char *path, int width, int height,
         return sp_error(ctx, SPROUT_EINVAL, "%s: size %d x %d out of range 1..65536", path, width,
                         height);
     size_t n = strlen(path);
-    char *tmp = malloc(n + 5);
+    char *tmp = sp_malloc(n + 5);
     if (!tmp)
         return sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
     memcpy(tmp, path, n);
@@ -1273,7 +1274,7 @@ int sprout_render_png(sprout_ctx *ctx, const sprout_mesh *m, const sprout_render
     if (o->size != sizeof *o || o->width < 16 || o->width > 8192 || o->height < 16 ||
         o->height > 8192)
         return check_opts(ctx, m, o);
-    unsigned char *rgb = malloc(3 * (size_t)o->width * o->height);
+    unsigned char *rgb = sp_malloc(3 * (size_t)o->width * o->height);
     if (!rgb)
         return sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
     char label[160];

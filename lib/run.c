@@ -19,6 +19,7 @@
 
 #include "checkpoint.h"
 #include "internal.h"
+#include "memory.h"
 
 /* A stage whose worst element is below this quality (the scaled measure of
  * sprout_mesh_element_quality: 1 regular, 0 flat) logs a warning, once a
@@ -50,7 +51,7 @@ static char *format_alloc(const char *fmt, ...)
     va_start(ap, fmt);
     int n = vsnprintf(NULL, 0, fmt, ap);
     va_end(ap);
-    char *s = n >= 0 ? malloc((size_t)n + 1) : NULL;
+    char *s = n >= 0 ? sp_malloc((size_t)n + 1) : NULL;
     if (s) {
         va_start(ap, fmt);
         vsnprintf(s, (size_t)n + 1, fmt, ap);
@@ -79,7 +80,7 @@ static void stage_record(run_state *rs, const sprout_mesh *m, double V, const do
         size_t cap = rs->stagecap ? 2 * rs->stagecap : 4096;
         while (cap < rs->stagelen + (size_t)n + 1)
             cap *= 2;
-        char *b = realloc(rs->stagejs, cap);
+        char *b = sp_realloc(rs->stagejs, cap);
         if (!b)
             return;
         rs->stagejs = b;
@@ -103,10 +104,10 @@ static int add_stage(sprout_ctx *ctx, run_state *rs, double t, char *file)
 {
     if (rs->nstages == rs->cap) {
         int cap = rs->cap ? 2 * rs->cap : 16;
-        double *tt = realloc(rs->times, (size_t)cap * sizeof *tt);
+        double *tt = sp_realloc(rs->times, (size_t)cap * sizeof *tt);
         if (tt)
             rs->times = tt;
-        char **f = realloc(rs->files, (size_t)cap * sizeof *f);
+        char **f = sp_realloc(rs->files, (size_t)cap * sizeof *f);
         if (f)
             rs->files = f;
         if (!tt || !f) {
@@ -156,7 +157,7 @@ static int write_stage(sprout_ctx *ctx, sprout_mesh *m, const char *outdir, cons
     double V = 0, qmin = 1, qmed = 1;
     if (sprout_mesh_shape(ctx, m, &sh) == SPROUT_OK)
         V = sh.volume;
-    double *q = malloc((size_t)m->ne * sizeof *q);
+    double *q = sp_malloc((size_t)m->ne * sizeof *q);
     int worst = -1, nlow = 0;
     if (q) {
         worst = 0;

@@ -11,6 +11,7 @@
 #include <cholmod.h>
 
 #include "amg.h"
+#include "memory.h"
 #include "parallel.h"
 #include "solver.h"
 #include "solver_petsc.h"
@@ -55,9 +56,9 @@ static int pc_inputs_record(sp_linsys *ls, const sp_solve_opts *o)
     if (in->nv != nv || in->n != n || in->nextra != ne || !in->coords != !o->coords ||
         !in->pinned != !o->pinned || !in->extra != !o->extra) {
         pc_inputs_free(in);
-        if ((o->coords && !(in->coords = malloc((size_t)3 * nv * sizeof *in->coords))) ||
-            (o->pinned && !(in->pinned = malloc((size_t)n))) ||
-            (o->extra && !(in->extra = malloc((ne ? ne : 1) * sizeof *in->extra)))) {
+        if ((o->coords && !(in->coords = sp_malloc((size_t)3 * nv * sizeof *in->coords))) ||
+            (o->pinned && !(in->pinned = sp_malloc((size_t)n))) ||
+            (o->extra && !(in->extra = sp_malloc((ne ? ne : 1) * sizeof *in->extra)))) {
             pc_inputs_free(in);
             return -1;
         }
@@ -78,7 +79,7 @@ static int pc_inputs_record(sp_linsys *ls, const sp_solve_opts *o)
 
 int sp_linsys_create(sprout_ctx *ctx, sp_linsys **out)
 {
-    sp_linsys *ls = calloc(1, sizeof *ls);
+    sp_linsys *ls = sp_calloc(1, sizeof *ls);
     *out = NULL;
     if (!ls)
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
@@ -148,7 +149,7 @@ int sp_linsys_setup(sprout_ctx *ctx, sp_linsys *ls, const sprout_mesh *m, int bs
             return rc;
         }
         size_t nval = sp_pattern_nvalues(&ls->pat);
-        ls->vals = malloc((nval ? nval : 1) * sizeof *ls->vals);
+        ls->vals = sp_malloc((nval ? nval : 1) * sizeof *ls->vals);
         if (!ls->vals) {
             drop_symbolic(ls);
             return sp_error(ctx, SPROUT_ENOMEM, "out of memory allocating the %d x %d matrix",
@@ -185,7 +186,7 @@ static int build_csc(sp_linsys *ls)
         }
     ls->A = cholmod_allocate_sparse((size_t)n, (size_t)n, (size_t)nnz, 1, 1, 1, CHOLMOD_REAL,
                                     &ls->c);
-    ls->csc_map = malloc((size_t)(nnz > 0 ? nnz : 1) * sizeof *ls->csc_map);
+    ls->csc_map = sp_malloc((size_t)(nnz > 0 ? nnz : 1) * sizeof *ls->csc_map);
     if (!ls->A || !ls->csc_map) {
         if (ls->A)
             cholmod_free_sparse(&ls->A, &ls->c);
@@ -355,7 +356,7 @@ static int pcg(sprout_ctx *ctx, sp_linsys *ls, const double *b, double *x, doubl
     /* the iteration's vectors: a large system's only while it runs (not
      * held beside the next step's assembly), a small one's kept */
     if (!ls->work &&
-        !(ls->work = malloc(3 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work))) {
+        !(ls->work = sp_malloc(3 * (size_t)(ls->pat.n > 0 ? ls->pat.n : 1) * sizeof *ls->work))) {
         *rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory in the solve (%d unknowns)", ls->pat.n);
         return 1;
     }
@@ -389,7 +390,7 @@ static int renew(sprout_ctx *ctx, sp_linsys *ls, const sp_solve_opts *o, sp_solv
             rc = sp_amg_setup_release(ctx, &ls->pat, &ls->vals, o->coords, o->pinned, &ls->amg);
             if (!ls->vals) {
                 size_t nval = sp_pattern_nvalues(&ls->pat);
-                ls->vals = malloc((nval ? nval : 1) * sizeof *ls->vals);
+                ls->vals = sp_malloc((nval ? nval : 1) * sizeof *ls->vals);
                 if (!ls->vals) {
                     sp_amg_destroy(&ls->amg);
                     drop_symbolic(ls); /* the next setup makes the pattern again */
@@ -567,7 +568,7 @@ void sp_guess_combine(const double *a, int keep, const double *const *hist, size
 int sp_solver_get(sprout_ctx *ctx, sp_solver **out)
 {
     if (!ctx->solver) {
-        sp_solver *s = calloc(1, sizeof *s);
+        sp_solver *s = sp_calloc(1, sizeof *s);
         if (!s)
             return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
         int rc = sp_linsys_create(ctx, &s->elastic);
@@ -592,7 +593,7 @@ double *sp_pool_get(sp_solver *s, int k, size_t n)
     }
     free(b);
     s->pool[k] = NULL;
-    return malloc((n ? n : 1) * sizeof *b);
+    return sp_malloc((n ? n : 1) * sizeof *b);
 }
 
 void sp_pool_put(sp_solver *s, int k, double *buf, size_t cap)

@@ -34,6 +34,7 @@
 #include <string.h>
 
 #include "solver_petsc.h"
+#include "memory.h"
 
 #ifdef SPROUT_PETSC
 #ifdef __GLIBC__
@@ -182,9 +183,9 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const sp_solve_opts 
     MPI_Comm comm = PETSC_COMM_WORLD;
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);
-    sp_petsc_sys *s = calloc(1, sizeof *s);
-    if (!s || !(s->counts = malloc((size_t)size * sizeof *s->counts)) ||
-        !(s->displs = malloc((size_t)size * sizeof *s->displs))) {
+    sp_petsc_sys *s = sp_calloc(1, sizeof *s);
+    if (!s || !(s->counts = sp_malloc((size_t)size * sizeof *s->counts)) ||
+        !(s->displs = sp_malloc((size_t)size * sizeof *s->displs))) {
         if (s)
             free(s->counts);
         free(s);
@@ -210,7 +211,7 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const sp_solve_opts 
     s->split = o->conn != NULL;
     PetscCount nblk = 0;
     if (s->split) {
-        if (!(rows = calloc((size_t)nv, 1))) {
+        if (!(rows = sp_calloc((size_t)nv, 1))) {
             rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory for the PETSc matrix pattern");
             goto fail;
         }
@@ -220,8 +221,8 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const sp_solve_opts 
         for (int v = 0; v < nv; v++)
             if (rows[v])
                 nblk += p->rp[v + 1] - p->rp[v];
-        s->cblk = malloc((size_t)(nblk ? nblk : 1) * sizeof *s->cblk);
-        s->cv = malloc((size_t)(nblk ? nblk : 1) * bb * sizeof *s->cv);
+        s->cblk = sp_malloc((size_t)(nblk ? nblk : 1) * sizeof *s->cblk);
+        s->cv = sp_malloc((size_t)(nblk ? nblk : 1) * bb * sizeof *s->cv);
         if (!s->cblk || !s->cv) {
             rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory for the PETSc matrix pattern");
             goto fail;
@@ -236,8 +237,8 @@ static int sys_create(sprout_ctx *ctx, const sp_pattern *p, const sp_solve_opts 
     }
     s->ncoo_blocks = nblk;
     PetscCount ncoo = nblk * bb;
-    ci = malloc((size_t)(ncoo ? ncoo : 1) * sizeof *ci);
-    cj = malloc((size_t)(ncoo ? ncoo : 1) * sizeof *cj);
+    ci = sp_malloc((size_t)(ncoo ? ncoo : 1) * sizeof *ci);
+    cj = sp_malloc((size_t)(ncoo ? ncoo : 1) * sizeof *cj);
     if (!ci || !cj) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory for the PETSc matrix pattern");
         goto fail;
@@ -316,7 +317,7 @@ int sp_petsc_check_replicas(sprout_ctx *ctx, const char *what, int n, int narr,
     for (int k = 0; k < narr; k++)
         if (arr[k])
             h = hash_doubles(h, arr[k], len[k]);
-    uint64_t *all = malloc((size_t)size * sizeof *all);
+    uint64_t *all = sp_malloc((size_t)size * sizeof *all);
     if (!all)
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory");
     MPI_Allgather(&h, 1, MPI_UINT64_T, all, 1, MPI_UINT64_T, PETSC_COMM_WORLD);

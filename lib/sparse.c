@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "parallel.h"
+#include "memory.h"
 #include "sparse.h"
 
 static int cmp_int(const void *a, const void *b)
@@ -47,7 +48,7 @@ int sp_pattern_symmetric(sprout_ctx *ctx, sp_pattern *p)
 {
     if (p->slot)
         return SPROUT_OK;
-    int *slot = malloc((size_t)(p->nnzb > 0 ? p->nnzb : 1) * sizeof *slot);
+    int *slot = sp_malloc((size_t)(p->nnzb > 0 ? p->nnzb : 1) * sizeof *slot);
     if (!slot)
         return sp_error(ctx, SPROUT_ENOMEM, "out of memory building the sparsity pattern");
     /* the upper blocks numbered row by row (a row's start at its diagonal),
@@ -78,12 +79,12 @@ static int colour_chunks(const sprout_mesh *m, sp_pattern *p)
 {
     int ne = m->ne, npe = m->type, nv = m->nv;
     int nch = (ne + SP_CHUNK_ELEMS - 1) / SP_CHUNK_ELEMS;
-    uint64_t *mask = calloc((size_t)(nv > 0 ? nv : 1) * SP_COLOUR_WORDS, sizeof *mask);
-    int *col = malloc((size_t)(nch > 0 ? nch : 1) * sizeof *col);
+    uint64_t *mask = sp_calloc((size_t)(nv > 0 ? nv : 1) * SP_COLOUR_WORDS, sizeof *mask);
+    int *col = sp_malloc((size_t)(nch > 0 ? nch : 1) * sizeof *col);
     int rc = -1;
     p->nchunks = nch;
-    p->chunks = malloc((size_t)(nch > 0 ? nch : 1) * sizeof *p->chunks);
-    p->cptr = calloc((size_t)SP_COLOUR_WORDS * 64 + 2, sizeof *p->cptr);
+    p->chunks = sp_malloc((size_t)(nch > 0 ? nch : 1) * sizeof *p->chunks);
+    p->cptr = sp_calloc((size_t)SP_COLOUR_WORDS * 64 + 2, sizeof *p->cptr);
     if (!mask || !col || !p->chunks || !p->cptr)
         goto done;
     int ncol = 0;
@@ -119,7 +120,7 @@ static int colour_chunks(const sprout_mesh *m, sp_pattern *p)
         p->cptr[col[k] + 1]++;
     for (int c = 0; c < ncol; c++)
         p->cptr[c + 1] += p->cptr[c];
-    int *fill = malloc((size_t)(ncol > 0 ? ncol : 1) * sizeof *fill);
+    int *fill = sp_malloc((size_t)(ncol > 0 ? ncol : 1) * sizeof *fill);
     if (!fill)
         goto done;
     memcpy(fill, p->cptr, (size_t)ncol * sizeof *fill);
@@ -178,8 +179,8 @@ static int neighbour_pass(const sprout_mesh *m, const int *ip, const int *ie, sp
     int nv = m->nv, nomem = 0;
     SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(|| : nomem) if (m->ne >= SP_PAR_MIN))
     {
-        int *mark = malloc(((size_t)nv + 1) * sizeof *mark);
-        int *row = malloc((SP_PATTERN_MAX_ROW + 1) * sizeof *row);
+        int *mark = sp_malloc(((size_t)nv + 1) * sizeof *mark);
+        int *row = sp_malloc((SP_PATTERN_MAX_ROW + 1) * sizeof *row);
         int ok = mark && row;
         nomem = !ok;
         for (int v = 0; ok && v < nv; v++)
@@ -233,8 +234,8 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
     p->ne = ne;
     /* each vertex's elements, ascending (CSR; ne npe fits an int: the
      * mesh's element limit) */
-    int *ip = calloc((size_t)nv + 1, sizeof *ip);
-    int *ie = malloc(((size_t)ne * npe + 1) * sizeof *ie);
+    int *ip = sp_calloc((size_t)nv + 1, sizeof *ip);
+    int *ie = sp_malloc(((size_t)ne * npe + 1) * sizeof *ie);
     if (!ip || !ie)
         goto oom;
     for (size_t k = 0; k < (size_t)ne * npe; k++)
@@ -247,8 +248,8 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
     for (int v = nv; v > 0; v--)
         ip[v] = ip[v - 1];
     ip[0] = 0;
-    p->rp = malloc(((size_t)nv + 1) * sizeof *p->rp);
-    p->dpos = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *p->dpos);
+    p->rp = sp_malloc(((size_t)nv + 1) * sizeof *p->rp);
+    p->dpos = sp_malloc((size_t)(nv > 0 ? nv : 1) * sizeof *p->dpos);
     if (!p->rp || !p->dpos)
         goto oom;
     if (neighbour_pass(m, ip, ie, p, 0))
@@ -275,16 +276,16 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
         goto done;
     }
     p->nnzb = (int)nnzb;
-    p->ci = malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *p->ci);
+    p->ci = sp_malloc((size_t)(nnzb > 0 ? nnzb : 1) * sizeof *p->ci);
     if (!p->ci || neighbour_pass(m, ip, ie, p, 1))
         goto oom;
     free(ie);
     ie = NULL;
     size_t noffs = (size_t)(ne > 0 ? ne : 1) * npe * npe;
     if (longest <= 256)
-        p->offs8 = malloc(noffs);
+        p->offs8 = sp_malloc(noffs);
     else
-        p->offs = malloc(noffs * sizeof *p->offs);
+        p->offs = sp_malloc(noffs * sizeof *p->offs);
     if (!p->offs && !p->offs8)
         goto oom;
     SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (ne >= SP_PAR_MIN))

@@ -13,6 +13,7 @@
 #include "element.h"
 #include "growth.h"
 #include "linalg3.h"
+#include "memory.h"
 #include "parallel.h"
 #include "polarity.h"
 #include "solver.h"
@@ -60,14 +61,14 @@ static int scratch_get(sp_solver *sv, step_scratch *s, sprout_mesh *m)
         s->len[k] = len[k];
         ok &= (*scratch_slot(s, k) = sp_pool_get(sv, k, len[k])) != NULL;
     }
-    s->saved_set = malloc(((size_t)m->nfields + 1) * sizeof *s->saved_set);
-    s->flags = malloc((size_t)m->ne + 1);
+    s->saved_set = sp_malloc(((size_t)m->nfields + 1) * sizeof *s->saved_set);
+    s->flags = sp_malloc((size_t)m->ne + 1);
     ok &= s->saved_set && s->flags;
     /* the mesh's output arrays, before anything can fail */
     for (int k = 0; ok && s->keep && k < S_NOUT; k++) {
         if (!m->out[k]) {
             size_t per = (size_t)sp_out_width(k);
-            ok &= (s->newout[k] = malloc((per * ne + 1) * sizeof *s->newout[k])) != NULL;
+            ok &= (s->newout[k] = sp_malloc((per * ne + 1) * sizeof *s->newout[k])) != NULL;
             s->fresh |= 1 << k;
         }
     }

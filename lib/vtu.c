@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "internal.h"
+#include "memory.h"
 #include "parallel.h"
 
 enum { VTK_TETRA = 10, VTK_WEDGE = 13 };
@@ -37,7 +38,7 @@ static int afile_open(sprout_ctx *ctx, const char *path, afile *a)
     a->ctx = ctx;
     a->path = path;
     size_t n = strlen(path);
-    a->tmp = malloc(n + 5);
+    a->tmp = sp_malloc(n + 5);
     if (!a->tmp)
         return sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
     memcpy(a->tmp, path, n);
@@ -266,8 +267,8 @@ static void put_binary_src(FILE *f, const byte_src *src, size_t nbytes)
     uint64_t hdr = (uint64_t)nbytes;
     size_t total = sizeof hdr + nbytes;
     size_t cap = total < B64_PIECE ? total : B64_PIECE;
-    unsigned char *in = malloc(cap);
-    char *out = in ? malloc(4 * ((cap + 2) / 3)) : NULL;
+    unsigned char *in = sp_malloc(cap);
+    char *out = in ? sp_malloc(4 * ((cap + 2) / 3)) : NULL;
     if (in && out) {
         fputs("          ", f);
         for (size_t pos = 0; pos < total; pos += cap) {

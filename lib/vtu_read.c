@@ -18,6 +18,7 @@
 #include "element.h"
 #include "internal.h"
 #include "linalg3.h"
+#include "memory.h"
 
 typedef struct rd {
     sprout_ctx *ctx;
@@ -62,7 +63,7 @@ static int b64_value(int c)
 /* base64 of [p, end) (whitespace ignored) into a new buffer */
 static unsigned char *unbase64(const char *p, const char *end, size_t *n)
 {
-    unsigned char *out = malloc((size_t)(end - p) / 4 * 3 + 3);
+    unsigned char *out = sp_malloc((size_t)(end - p) / 4 * 3 + 3);
     if (!out)
         return NULL;
     size_t k = 0;
@@ -109,7 +110,7 @@ static int read_array(rd *r, const char *tag, const char *tagend, const char *bo
                         r->path, line_of(r, tag), name, type);
     if (!strcmp(format, "ascii")) {
         size_t cap = 64, n = 0;
-        double *v = malloc(cap * sizeof *v);
+        double *v = sp_malloc(cap * sizeof *v);
         const char *p = body;
         while (v) {
             while (p < bodyend && (*p == ' ' || *p == '\n' || *p == '\r' || *p == '\t'))
@@ -125,7 +126,7 @@ static int read_array(rd *r, const char *tag, const char *tagend, const char *bo
             }
             p = e;
             if (n == cap) {
-                double *nv = realloc(v, 2 * cap * sizeof *nv);
+                double *nv = sp_realloc(v, 2 * cap * sizeof *nv);
                 if (!nv)
                     break;
                 v = nv;
@@ -162,7 +163,7 @@ static int read_array(rd *r, const char *tag, const char *tagend, const char *bo
                         nb >= 8 ? nb - 8 : 0);
     }
     size_t n = (size_t)hdr / (size_t)SIZE[t];
-    double *v = malloc((n ? n : 1) * sizeof *v);
+    double *v = sp_malloc((n ? n : 1) * sizeof *v);
     if (!v) {
         free(raw);
         return sp_error(r->ctx, SPROUT_ENOMEM, "%s: out of memory", r->path);
@@ -201,13 +202,13 @@ static char *slurp(sprout_ctx *ctx, const char *path)
         return NULL;
     }
     size_t cap = 1 << 16, n = 0;
-    char *s = malloc(cap);
+    char *s = sp_malloc(cap);
     while (s) {
         size_t k = fread(s + n, 1, cap - n - 1, f);
         n += k;
         if (n + 1 < cap)
             break;
-        char *t = realloc(s, 2 * cap);
+        char *t = sp_realloc(s, 2 * cap);
         if (!t) {
             free(s);
             s = NULL;
@@ -334,7 +335,7 @@ int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
                 sec = s;
         if (narr == cap) {
             cap = cap ? 2 * cap : 32;
-            pending *na = realloc(arr, (size_t)cap * sizeof *na);
+            pending *na = sp_realloc(arr, (size_t)cap * sizeof *na);
             if (!na) {
                 rc = sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
                 goto done;
@@ -415,7 +416,7 @@ int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
                       type == SPROUT_P6 ? "wedges" : "tetrahedra", (long)npe * ne, ncv);
         goto done;
     }
-    if (!(conn = malloc((size_t)npe * (size_t)ne * sizeof *conn))) {
+    if (!(conn = sp_malloc((size_t)npe * (size_t)ne * sizeof *conn))) {
         rc = sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
         goto done;
     }
@@ -509,7 +510,7 @@ int sprout_read_vtu(sprout_ctx *ctx, const char *path, sprout_mesh **out)
             }
             /* into the kept form (floats; a tensor by 6 numbers) */
             size_t w = (size_t)sp_out_width(k);
-            float *kept = malloc(w * (size_t)ne * sizeof *kept + 1);
+            float *kept = sp_malloc(w * (size_t)ne * sizeof *kept + 1);
             if (!kept) {
                 rc = sp_error(ctx, SPROUT_ENOMEM, "%s: out of memory", path);
                 goto done;

@@ -127,7 +127,9 @@ fi
 # huge pages: from a plain environment the CLI runs with glibc's malloc
 # handing out transparent huge pages (GLIBC_TUNABLES=glibc.malloc.hugetlb=1,
 # by restarting itself once), and a large mesh's memory is in them; a
-# GLIBC_TUNABLES the user set is kept as it is
+# GLIBC_TUNABLES the user set is kept as it is. Without the tunable (a
+# host that embeds the library, or GLIBC_TUNABLES set empty) the library
+# still advises its own large arrays (lib/memory.c): huge pages too, fewer.
 cat > thp.lua <<'EOM'
 print("tunables=" .. tostring(os.getenv("GLIBC_TUNABLES")))
 local m = sprout.sphere { radius = 1, resolution = 14 }
@@ -146,21 +148,26 @@ if grep -qx 'tunables=glibc.malloc.hugetlb=1' thp1.out && grep -qx 'tunables=gli
    && grep -qx 'tunables=' thp3.out; then ok huge_pages_tunable
 else bad huge_pages_tunable; cat thp1.out thp2.out thp3.out; fi
 case "$BUILD_KIND:$thp" in
-  sanitize:*)
-    # AddressSanitizer allocates through its own allocator, not glibc's
-    # malloc, so the tunable cannot give it huge pages: say so, and check
-    # only that none appear without the tunable either way
-    if [ "${huge3:-1}" -eq 0 ] || [ "$thp" = always ]; then
-      ok "huge_pages_used (sanitizer build: its allocator ignores the tunable; ${huge1:-none} KiB)"
+  sanitize:madvise|sanitize:always)
+    # AddressSanitizer allocates through its own allocator, which the
+    # tunable does not reach; the library's advice does (its large blocks
+    # are mappings of their own)
+    if [ "${huge3:-0}" -gt 20000 ]; then
+      ok "huge_pages_used (sanitizer build: ${huge3} KiB from the library's advice, ${huge1:-none} with the tunable)"
     else bad "huge_pages_used (sanitizer build: ${huge3:-none} KiB in huge pages without the tunable)"; fi ;;
-  plain:madvise|plain:always)
-    # madvise (Debian's default): only the tunable gives huge pages
-    if [ "${huge1:-0}" -gt 20000 ] && { [ "$thp" = always ] || [ "${huge3:-1}" -eq 0 ]; }; then
-      ok "huge_pages_used (THP $thp: ${huge1} KiB in huge pages, ${huge3} KiB without the tunable)"
-    else bad "huge_pages_used (THP $thp: ${huge1:-none} KiB with the tunable, ${huge3:-none} without)"; fi ;;
-  plain:never)
-    if [ "${huge1:-1}" -eq 0 ]; then ok "huge_pages_used (THP never on this machine: none used)"
-    else bad "huge_pages_used: THP is never, yet ${huge1:-none} KiB"; fi ;;
+  plain:madvise)
+    # madvise (Debian's default): the library's advice gives its arrays
+    # huge pages, the tunable the rest of the heap as well
+    if [ "${huge3:-0}" -gt 20000 ] && [ "${huge1:-0}" -gt "${huge3:-0}" ]; then
+      ok "huge_pages_used (THP madvise: ${huge1} KiB with the tunable, ${huge3} KiB from the library's advice alone)"
+    else bad "huge_pages_used (THP madvise: ${huge1:-none} KiB with the tunable, ${huge3:-none} without)"; fi ;;
+  plain:always)
+    if [ "${huge1:-0}" -gt 20000 ] && [ "${huge3:-0}" -gt 20000 ]; then
+      ok "huge_pages_used (THP always: ${huge1} KiB with the tunable, ${huge3} KiB without)"
+    else bad "huge_pages_used (THP always: ${huge1:-none} KiB with the tunable, ${huge3:-none} without)"; fi ;;
+  *:never)
+    if [ "${huge1:-1}" -eq 0 ] && [ "${huge3:-1}" -eq 0 ]; then ok "huge_pages_used (THP never on this machine: none used)"
+    else bad "huge_pages_used: THP is never, yet ${huge1:-none} and ${huge3:-none} KiB"; fi ;;
   *) bad "huge_pages_used: no /sys/kernel/mm/transparent_hugepage/enabled" ;;
 esac
 
