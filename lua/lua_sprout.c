@@ -1621,8 +1621,11 @@ void sprout_lua_catch_signals(lua_State *L)
 
 /* The state (its context) is closing: from now on a caught signal is only
  * recorded (sprout_lua_caught_signal), reaching neither. Both pointers are
- * cleared before either is freed; the handler runs on the thread that
- * closes the state (the main thread, which does not block the signals). */
+ * cleared before either is freed. (Linux gives a signal sent to the
+ * process to its main thread when that does not block it: the thread
+ * that closes the state, so the handler never runs alongside the free:
+ * before the pointers are cleared it finds the context alive, after it
+ * finds none.) */
 static void signals_forget(lua_State *L, sprout_ctx *ctx)
 {
     lua_rawgeti(L, LUA_REGISTRYINDEX, LUA_RIDX_MAINTHREAD);
