@@ -52,86 +52,9 @@ double sp_tet_quality(const double *a, const double *b, const double *c, const d
     return V > 0 ? q : -q;
 }
 
-typedef struct face_key {
-    int v[3];   /* sorted */
-    int elem, local;
-} face_key;
-
-static int cmp_face(const void *pa, const void *pb)
-{
-    const face_key *a = pa, *b = pb;
-    for (int i = 0; i < 3; i++)
-        if (a->v[i] != b->v[i])
-            return a->v[i] < b->v[i] ? -1 : 1;
-    return 0;
-}
-
-static void sort3(int *v)
-{
-    int t;
-    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
-    if (v[1] > v[2]) { t = v[1]; v[1] = v[2]; v[2] = t; }
-    if (v[0] > v[1]) { t = v[0]; v[0] = v[1]; v[1] = t; }
-}
-
 /* Outward-oriented faces of a positively oriented tetrahedron (a,b,c,d):
  * the face opposite local vertex k. */
 static const int TET_FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-
-int sp_mesh_build_topology(sprout_ctx *ctx, sprout_mesh *m)
-{
-    if (m->type != SPROUT_T4)
-        return sp_element_build_topology(ctx, m);
-    int nf = 4 * m->ne;
-    face_key *f = sp_malloc((size_t)nf * sizeof *f);
-    if (!f)
-        return sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
-    for (int e = 0; e < m->ne; e++)
-        for (int k = 0; k < 4; k++) {
-            face_key *fk = &f[4 * e + k];
-            for (int j = 0; j < 3; j++)
-                fk->v[j] = m->conn[4 * e + TET_FACE[k][j]];
-            sort3(fk->v);
-            fk->elem = e;
-            fk->local = k;
-        }
-    qsort(f, (size_t)nf, sizeof *f, cmp_face);
-    int nsurf = 0, rc = SPROUT_OK;
-    for (int i = 0; i < nf;) {
-        int j = i + 1;
-        while (j < nf && cmp_face(&f[i], &f[j]) == 0)
-            j++;
-        if (j - i > 2) {
-            rc = sp_error(ctx, SPROUT_EMESH,
-                          "mesh is not a manifold: face (%d %d %d) is shared by %d elements "
-                          "(element %d among them)",
-                          f[i].v[0], f[i].v[1], f[i].v[2], j - i, f[i].elem);
-            goto done;
-        }
-        if (j - i == 1)
-            f[nsurf++] = f[i];
-        i = j;
-    }
-    free(m->surf);
-    free(m->on_surface);
-    m->surf = sp_malloc((size_t)(3 * nsurf + 1) * sizeof *m->surf);
-    m->on_surface = sp_calloc((size_t)m->nv + 1, 1);
-    if (!m->surf || !m->on_surface) {
-        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
-        goto done;
-    }
-    m->nsurf = nsurf;
-    for (int s = 0; s < nsurf; s++)
-        for (int j = 0; j < 3; j++) {
-            int v = m->conn[4 * f[s].elem + TET_FACE[f[s].local][j]];
-            m->surf[3 * s + j] = v;
-            m->on_surface[v] = 1;
-        }
-    m->topo_version++;
-done:
-    free(f);
-    return rc;
-}
 
 /* ------------------------------------------------------------ validation */
 
@@ -221,6 +144,7 @@ static int sorted_faces(sprout_ctx *ctx, int nv, int ne, const int *conn, vface 
             o->turn = p < q;
         }
     free(fill);
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) if (nv >= SP_PAR_MIN))
     for (int v = 0; v < nv; v++) {
         vface *b = f + off[v];
         int n = off[v + 1] - off[v];
@@ -238,6 +162,92 @@ static int sorted_faces(sprout_ctx *ctx, int nv, int ne, const int *conn, vface 
     *pf = f;
     *poff = off;
     return SPROUT_OK;
+}
+
+/* The faces in bucket v (sorted_faces) seen by one element only: counted
+ * (surf NULL) or written to surf from s on, in bucket order. When
+ * counting, v goes to *bad if its bucket has a face shared by more than
+ * two elements and v is lower. */
+static int surface_pass(const vface *f, const int *off, int v, const int *conn, int *surf,
+                        int s, int *bad)
+{
+    int n = 0;
+    for (int i = off[v]; i < off[v + 1];) {
+        int j = i + 1;
+        while (j < off[v + 1] && f[j].key == f[i].key)
+            j++;
+        if (j - i > 2 && !surf)
+            *bad = v < *bad ? v : *bad;
+        if (j - i == 1 && surf) {
+            int e = f[i].face / 4, k = f[i].face % 4;
+            for (int a = 0; a < 3; a++)
+                surf[3 * (s + n) + a] = conn[4 * e + TET_FACE[k][a]];
+        }
+        n += j - i == 1;
+        i = j;
+    }
+    return n;
+}
+
+/* The boundary: every face of one element only, outward, in the order of
+ * its sorted vertex triple (bucketed by smallest vertex, so each bucket is
+ * sorted on its own, in parallel, and the buckets are in order). */
+int sp_mesh_build_topology(sprout_ctx *ctx, sprout_mesh *m)
+{
+    if (m->type != SPROUT_T4)
+        return sp_element_build_topology(ctx, m);
+    vface *f = NULL;
+    int *off = NULL, nv = m->nv, rc;
+    if ((rc = sorted_faces(ctx, nv, m->ne, m->conn, &f, &off)))
+        return sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
+    int *start = sp_malloc(((size_t)nv + 1) * sizeof *start), bad = nv;
+    if (!start) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
+        goto done;
+    }
+    start[0] = 0;
+    SP_PRAGMA(omp parallel for schedule(static) num_threads(sp_team()) reduction(min : bad) if (nv >= SP_PAR_MIN))
+    for (int v = 0; v < nv; v++)
+        start[v + 1] = surface_pass(f, off, v, m->conn, NULL, 0, &bad);
+    if (bad < nv) {
+        for (int i = off[bad]; i < off[bad + 1];) {
+            int j = i + 1;
+            while (j < off[bad + 1] && f[j].key == f[i].key)
+                j++;
+            if (j - i > 2) {
+                rc = sp_error(ctx, SPROUT_EMESH,
+                              "mesh is not a manifold: face (%d %d %d) is shared by %d elements "
+                              "(element %d among them)",
+                              bad, (int)(f[i].key >> 32), (int)(f[i].key & 0xffffffffu), j - i,
+                              f[i].face / 4);
+                goto done;
+            }
+            i = j;
+        }
+    }
+    for (int v = 0; v < nv; v++)
+        start[v + 1] += start[v];
+    int nsurf = start[nv];
+    free(m->surf);
+    free(m->on_surface);
+    m->surf = sp_malloc((size_t)(3 * nsurf + 1) * sizeof *m->surf);
+    m->on_surface = sp_calloc((size_t)nv + 1, 1);
+    if (!m->surf || !m->on_surface) {
+        rc = sp_error(ctx, SPROUT_ENOMEM, "out of memory building topology");
+        goto done;
+    }
+    m->nsurf = nsurf;
+    SP_PAR_FOR(nv)
+    for (int v = 0; v < nv; v++)
+        surface_pass(f, off, v, m->conn, m->surf, start[v], NULL);
+    for (int i = 0; i < 3 * nsurf; i++)
+        m->on_surface[m->surf[i]] = 1;
+    m->topo_version++;
+done:
+    free(f);
+    free(off);
+    free(start);
+    return rc;
 }
 
 static int local_index(const int *c, int v)
