@@ -32,6 +32,7 @@
 #include "rebuild.h"
 #include "memory.h"
 #include "refine.h"
+#include "solver.h"
 
 static const int FACE[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
@@ -496,6 +497,7 @@ int sprout_mesh_elide(sprout_ctx *ctx, sprout_mesh *m, int *ncollapsed)
         /* the partner b of a survivor a (for means) */
         int *partner = sp_malloc((size_t)(nv + 1) * sizeof *partner);
         sp_mesh_next nx;
+        sp_solver_forget(ctx, m); /* what the solver keeps for the old topology */
         if (sp_mesh_next_init(&nx, m, nv2, ne2) || !partner)
             fail = 1;
         if (!fail) {

@@ -28,6 +28,7 @@
 #include "memory.h"
 #include "rebuild.h"
 #include "refine.h"
+#include "solver.h"
 
 const int SP_TET_EDGE[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 const int SP_TET_FACE_EDGES[4][3] = {{3, 4, 5}, {1, 2, 5}, {0, 2, 4}, {0, 1, 3}};
@@ -334,6 +335,13 @@ int sp_refine_selected(sprout_ctx *ctx, sprout_mesh *m, sp_edges *E, unsigned ch
     if (m->type != SPROUT_T4)
         return sp_error(ctx, SPROUT_EINVAL, "refinement needs a tetrahedral mesh (this one is P%d)",
                         m->type);
+    /* an edge to split: the solver's matrices and hierarchy for this
+     * topology go now, before the new arrays are made beside the old */
+    for (int i = 0; i < E->n; i++)
+        if (sel[i]) {
+            sp_solver_forget(ctx, m);
+            break;
+        }
     int rc = SPROUT_OK, nv = m->nv, ne = m->ne;
     int *enew = sp_malloc((size_t)(E->n + 1) * sizeof *enew);
     int *parent = sp_malloc((size_t)2 * (E->n + 1) * sizeof *parent);

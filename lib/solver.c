@@ -605,6 +605,30 @@ void sp_pool_put(sp_solver *s, int k, double *buf, size_t cap)
     s->pool_cap[k] = cap;
 }
 
+void sp_solver_forget(sprout_ctx *ctx, const sprout_mesh *m)
+{
+    sp_solver *s = ctx->solver;
+    if (!s)
+        return;
+    sp_linsys *ls[2] = {s->elastic, s->diffusion};
+    for (int k = 0; k < 2; k++)
+        if (ls[k] && ls[k]->vals && ls[k]->mesh_serial == m->serial) {
+            drop_symbolic(ls[k]);
+            ls[k]->mesh_serial = 0;
+        }
+    if (s->key_serial == m->serial) {
+        for (int k = 0; k < SP_NHIST; k++) {
+            free(s->hist[k]);
+            s->hist[k] = NULL;
+        }
+        free(s->aw);
+        s->aw = NULL;
+        s->nhist = s->n_prev = 0;
+        s->key_serial = 0;
+    }
+    sp_geom_free(&s->geom);
+}
+
 void sp_solver_destroy(sp_solver **ps)
 {
     if (!ps || !*ps)

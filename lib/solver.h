@@ -141,5 +141,10 @@ void sp_guess_combine(const double *a, int keep, const double *const *hist, size
 double *sp_pool_get(sp_solver *s, int k, size_t n);
 void sp_pool_put(sp_solver *s, int k, double *buf, size_t cap);
 void sp_solver_destroy(sp_solver **s);
+/* m's topology is about to change (refinement, elision): what the context's
+ * solver keeps for it (matrices, factor, AMG hierarchy, the step's
+ * geometry and the increments of the initial guess) is of no more use and
+ * is freed, so that it is not held beside the new mesh being built. */
+void sp_solver_forget(sprout_ctx *ctx, const sprout_mesh *m);
 
 #endif

@@ -24,6 +24,7 @@
 #include "check.h"
 #include "internal.h"
 #include "refine.h"
+#include "solver.h"
 #include "sprout.h"
 
 static uint64_t rng = 0x9E3779B97F4A7C15ULL;
@@ -719,6 +720,64 @@ static void test_api(sprout_ctx *ctx)
     CHECK(sprout_mesh_elide(ctx, &p6, &nsplit) == SPROUT_EINVAL);
 }
 
+/* ------------------------------------------------ the solver's memory */
+
+static int grow_all(void *ud, sprout_ctx *ctx, sprout_mesh *m, double t, double dt, int step)
+{
+    (void)ud; (void)ctx; (void)t; (void)dt; (void)step;
+    for (int f = 0; f < 3; f++) { /* KPAR, KPAR2, KPER */
+        double *v = sprout_field_write(m, f);
+        for (int i = 0; i < m->nv; i++)
+            v[i] = 1 + m->x[3 * i]; /* not uniform: the solve takes iterations */
+    }
+    return 0;
+}
+
+/* What the context's solver keeps for a mesh (matrix, AMG hierarchy, the
+ * guess's increments) goes when refinement is about to change the mesh's
+ * topology, not after the new mesh has been built beside it; a refinement
+ * with nothing to split, or of another mesh, leaves it; the next step
+ * rebuilds it. */
+static void test_solver_release(sprout_ctx *ctx)
+{
+    sprout_mesh *m, *other;
+    CHECK_OK(ctx, sprout_mesh_sphere(ctx, 1.0, 6, &m));
+    CHECK_OK(ctx, sprout_mesh_sphere(ctx, 1.0, 3, &other));
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "refine_length", 0));
+    CHECK_OK(ctx, sprout_option_set(ctx, "preconditioner", "amg"));
+    CHECK_OK(ctx, sprout_step(ctx, m, grow_all, NULL));
+    CHECK_OK(ctx, sprout_step(ctx, m, grow_all, NULL));
+    sp_solver *sv = ctx->solver;
+    size_t held = sp_linsys_bytes(sv->elastic);
+    CHECK_MSG(held > 0 && sv->nhist == 2 && sv->hist[0], "after two steps: %zu bytes, %d increments",
+              held, sv->nhist);
+    int nsplit = -1;
+    CHECK_OK(ctx, sprout_mesh_refine(ctx, m, &nsplit)); /* nothing long */
+    CHECK(nsplit == 0 && sp_linsys_bytes(sv->elastic) == held && sv->nhist == 2);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "refine_length", 0.3 * other->initial_max_edge));
+    CHECK_OK(ctx, sprout_mesh_refine(ctx, other, &nsplit)); /* another mesh */
+    CHECK(nsplit > 0 && sp_linsys_bytes(sv->elastic) == held && sv->nhist == 2);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "refine_length", 0.5 * m->initial_max_edge));
+    CHECK_OK(ctx, sprout_mesh_refine(ctx, m, &nsplit));
+    CHECK_MSG(nsplit > 0 && !sp_linsys_values(sv->elastic) && sp_linsys_bytes(sv->elastic) < 64 &&
+              sv->nhist == 0 && !sv->hist[0],
+              "refined (%d splits): %zu bytes, %d increments kept", nsplit,
+              sp_linsys_bytes(sv->elastic), sv->nhist);
+    CHECK_OK(ctx, sprout_option_set_number(ctx, "refine_length", 0));
+    CHECK_OK(ctx, sprout_step(ctx, m, grow_all, NULL));
+    sprout_step_stats st;
+    sprout_last_stats(ctx, &st);
+    CHECK_MSG(sp_linsys_bytes(sv->elastic) > held && st.iterations > 0 && st.vertices == m->nv,
+              "the step after: %zu bytes, %d iterations", sp_linsys_bytes(sv->elastic),
+              st.iterations);
+    printf("solver release: %zu bytes held after two steps, none once refinement splits %d edges, "
+           "%zu after the next step (%d iterations)\n",
+           held, nsplit, sp_linsys_bytes(sv->elastic), st.iterations);
+    CHECK_OK(ctx, sprout_option_set(ctx, "preconditioner", "auto"));
+    sprout_mesh_destroy(&other);
+    sprout_mesh_destroy(&m);
+}
+
 /* ------------------------------------------------------------ butterfly */
 
 static void test_butterfly(sprout_ctx *ctx)
@@ -1134,6 +1193,7 @@ int main(void)
     test_property(ctx);
     test_carry(ctx);
     test_api(ctx);
+    test_solver_release(ctx);
     test_butterfly(ctx);
     test_butterfly_border();
     test_surface_check();
