@@ -6,7 +6,9 @@
 -- solver path. Prints one line per step (vertices, elements, edges split,
 -- the step's time and its refinement's, CG iterations, the peak resident
 -- set so far) and, at the end, the volume against the exact e^{3 K t}
--- times the initial one, the .vtu written (binary) and read back.
+-- times the initial one; with VTU_DIR, the last stage written there as a
+-- binary .vtu and as a Gmsh .msh, and the .msh read back (counts and
+-- volume compared).
 -- usage: build/sprout script bench/refine_scale.lua RES STEPS [REFINE_LENGTH [K [VTU_DIR]]]
 local res = tonumber(arg and arg[1]) or 10
 local steps = tonumber(arg and arg[2]) or 3
@@ -44,4 +46,19 @@ if vtudir then
   fh:close()
   print(string.format("vtu: %s, %.0f MiB, written in %.2f s; peak %.0f MiB", f, bytes / 1048576, tw,
                       sprout.peak_memory()))
+  local g = vtudir .. "/refine_scale.msh"
+  t0 = sprout.clock()
+  m:write_msh(g)
+  local tm = sprout.clock() - t0
+  t0 = sprout.clock()
+  local back = sprout.load_msh(g)
+  local tr = sprout.clock() - t0
+  local Vb = back:shape().volume
+  print(string.format("msh: written in %.2f s, read back in %.2f s: %d vertices, %d elements "
+                      .. "(%s), volume relative difference %.1e; peak %.0f MiB", tm, tr,
+                      back:nvertices(), back:nelements(),
+                      (back:nvertices() == m:nvertices() and back:nelements() == m:nelements())
+                        and "the same" or "DIFFERENT", math.abs(Vb - V) / V, sprout.peak_memory()))
+  os.remove(f)
+  os.remove(g)
 end
