@@ -773,6 +773,29 @@ static void test_solver_release(sprout_ctx *ctx)
     printf("solver release: %zu bytes held after two steps, none once refinement splits %d edges, "
            "%zu after the next step (%d iterations)\n",
            held, nsplit, sp_linsys_bytes(sv->elastic), st.iterations);
+
+    /* elision likewise: a vertex squashed towards its neighbour, stepped
+     * (the solver builds for it), then collapsed */
+    sprout_mesh *c = jittered_cube(ctx, 4, 0.2), *sq = NULL;
+    for (int e = 0; e < c->ne && !sq; e++)
+        for (int i = 1; i < 4 && !sq; i++) {
+            int a = c->conn[4 * e], b = c->conn[4 * e + i];
+            if (!c->on_surface[a] && !c->on_surface[b])
+                sq = squash(ctx, c, a, b, 0.03);
+        }
+    CHECK_MSG(sq != NULL, "solver release: no squashable vertex");
+    if (sq) {
+        CHECK_OK(ctx, sprout_step(ctx, sq, grow_all, NULL));
+        CHECK(sp_linsys_values(sv->elastic) != NULL && sv->nhist == 1);
+        int nc = 0;
+        CHECK_OK(ctx, sprout_mesh_elide(ctx, sq, &nc));
+        CHECK_MSG(nc > 0 && !sp_linsys_values(sv->elastic) && sv->nhist == 0,
+                  "elided (%d collapses): the solver keeps %zu bytes, %d increments", nc,
+                  sp_linsys_bytes(sv->elastic), sv->nhist);
+        CHECK_OK(ctx, sprout_step(ctx, sq, grow_all, NULL));
+        sprout_mesh_destroy(&sq);
+    }
+    sprout_mesh_destroy(&c);
     CHECK_OK(ctx, sprout_option_set(ctx, "preconditioner", "auto"));
     sprout_mesh_destroy(&other);
     sprout_mesh_destroy(&m);
