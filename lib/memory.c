@@ -19,11 +19,8 @@ static void advise(void *p, size_t bytes)
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (!p || bytes < SP_HUGE_MIN)
         return;
-    static size_t page;
-    if (!page) {
-        long ps = sysconf(_SC_PAGESIZE);
-        page = ps > 0 ? (size_t)ps : 4096;
-    }
+    long ps = sysconf(_SC_PAGESIZE); /* (from the auxiliary vector: no system call) */
+    size_t page = ps > 0 ? (size_t)ps : 4096;
     uintptr_t lo = ((uintptr_t)p + page - 1) & ~(uintptr_t)(page - 1);
     uintptr_t hi = ((uintptr_t)p + bytes) & ~(uintptr_t)(page - 1);
     if (hi > lo)
