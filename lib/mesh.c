@@ -168,14 +168,20 @@ static int sorted_faces(sprout_ctx *ctx, int nv, int ne, const int *conn, vface 
  * (surf NULL) or written to surf from s on, in bucket order. When
  * counting, v goes to *bad if its bucket has a face shared by more than
  * two elements and v is lower. */
+static int group_end(const vface *f, int i, int end) /* past the faces equal to f[i] */
+{
+    int j = i + 1;
+    while (j < end && f[j].key == f[i].key)
+        j++;
+    return j;
+}
+
 static int surface_pass(const vface *f, const int *off, int v, const int *conn, int *surf,
                         int s, int *bad)
 {
     int n = 0;
     for (int i = off[v]; i < off[v + 1];) {
-        int j = i + 1;
-        while (j < off[v + 1] && f[j].key == f[i].key)
-            j++;
+        int j = group_end(f, i, off[v + 1]);
         if (j - i > 2 && !surf)
             *bad = v < *bad ? v : *bad;
         if (j - i == 1 && surf) {
@@ -211,9 +217,7 @@ int sp_mesh_build_topology(sprout_ctx *ctx, sprout_mesh *m)
         start[v + 1] = surface_pass(f, off, v, m->conn, NULL, 0, &bad);
     if (bad < nv) {
         for (int i = off[bad]; i < off[bad + 1];) {
-            int j = i + 1;
-            while (j < off[bad + 1] && f[j].key == f[i].key)
-                j++;
+            int j = group_end(f, i, off[bad + 1]);
             if (j - i > 2) {
                 rc = sp_error(ctx, SPROUT_EMESH,
                               "mesh is not a manifold: face (%d %d %d) is shared by %d elements "
