@@ -164,10 +164,6 @@ static int sorted_faces(sprout_ctx *ctx, int nv, int ne, const int *conn, vface 
     return SPROUT_OK;
 }
 
-/* The faces in bucket v (sorted_faces) seen by one element only: counted
- * (surf NULL) or written to surf from s on, in bucket order. When
- * counting, v goes to *bad if its bucket has a face shared by more than
- * two elements and v is lower. */
 static int group_end(const vface *f, int i, int end) /* past the faces equal to f[i] */
 {
     int j = i + 1;
@@ -176,6 +172,10 @@ static int group_end(const vface *f, int i, int end) /* past the faces equal to 
     return j;
 }
 
+/* The faces in bucket v (sorted_faces) seen by one element only: counted
+ * (surf NULL) or written to surf from s on, in bucket order. When
+ * counting, v goes to *bad if its bucket has a face shared by more than
+ * two elements and v is lower. */
 static int surface_pass(const vface *f, const int *off, int v, const int *conn, int *surf,
                         int s, int *bad)
 {

@@ -14,7 +14,6 @@
 #include <lualib.h>
 #include <signal.h>
 #include <stdio.h>
-#include <string.h>
 
 #include "check.h"
 #include "sprout_lua.h"
