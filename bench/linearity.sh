@@ -20,6 +20,7 @@ LARGE=${4:-49}
 STEPS=${5:-4}
 CSV=${LINEARITY_CSV:-bench/results/linearity.csv}
 export OPENBLAS_NUM_THREADS=1 SPROUT_SOURCE_DIR=$PWD
+[ -x "$B/sprout" ] || { echo "bench/linearity.sh: no $B/sprout (build it: make build)" >&2; exit 2; }
 [ -f "$CSV" ] || echo "date,round,small_vertices,large_vertices,small_before_s,large_s,small_after_s,ratio,vertex_ratio,first_small_s,first_large_s" > "$CSV"
 
 run() { # run RES -> "vertices stale_s first_s elements"
