@@ -6,7 +6,9 @@
 
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 #if defined(__linux__)
+#include <malloc.h>
 #include <sys/mman.h>
 #include <unistd.h>
 #endif
@@ -46,8 +48,27 @@ void *sp_calloc(size_t n, size_t size)
     return p;
 }
 
+/* A large block grows into a fresh one, advised before it is touched, and
+ * a copy; realloc would move a mapped block with mremap, whose pages stay
+ * 4 KiB ones wherever the old and new addresses differ modulo 2 MiB (the
+ * sphere generator's tetrahedra, grown by doubling, ended in small pages,
+ * and a 10^6-vertex step took 4% longer for it). The copy holds old and new
+ * at once, as long as the memcpy lasts. Shrinking stays in place. */
 void *sp_realloc(void *p, size_t bytes)
 {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (p && bytes >= SP_HUGE_MIN) {
+        size_t old = malloc_usable_size(p);
+        if (bytes > old) {
+            void *q = sp_malloc(bytes);
+            if (!q)
+                return NULL;
+            memcpy(q, p, old);
+            free(p);
+            return q;
+        }
+    }
+#endif
     void *q = realloc(p, bytes);
     advise(q, bytes);
     return q;
