@@ -23,6 +23,7 @@
 #include "elasticity.h"
 #include "check.h"
 #include "element.h"
+#include "parallel.h"
 #include "solver.h"
 #include "sparse.h"
 #include "sprout.h"
@@ -398,6 +399,44 @@ static void test_symmetry(sprout_ctx *ctx)
     problem_free(&pr);
 }
 
+/* Level 0 of an elasticity system of more than 2^17 vertices restricts by
+ * ranges of coarse rows, as many as the team has threads: the V-cycle is
+ * the same to the bit for 1, 2 and 3 threads (each coarse sum adds its
+ * terms in ascending fine rows whatever the ranges), and symmetric (the
+ * ranges together are P^T). */
+static void test_restriction_ranges(sprout_ctx *ctx)
+{
+    problem pr;
+    problem_make(ctx, &pr, 25, 0.3, 1);
+    int n = pr.n;
+    CHECK_MSG(pr.m->nv > (1 << 17), "%d vertices: too few for the ranges", pr.m->nv);
+    double *x = malloc((size_t)n * sizeof *x), *Mx = malloc((size_t)n * sizeof *Mx);
+    double *z[3];
+    for (int t = 1; t <= 3; t++) {
+        sp_team_set(t);
+        sp_amg *amg;
+        CHECK_OK(ctx, sp_amg_setup(ctx, &pr.p, pr.vals, pr.m->x, pr.pin, &amg));
+        if (t == 2) {
+            double asym = vcycle_asymmetry(amg, n, x, Mx);
+            printf("  ranges (%d vertices): V-cycle asymmetry %.1e\n", pr.m->nv, asym);
+            CHECK_MSG(asym <= 1e-10, "V-cycle asymmetry %g with restriction by ranges", asym);
+        }
+        for (int i = 0; i < n; i++)
+            x[i] = sin(0.001 * i) + cos(0.0137 * i);
+        z[t - 1] = malloc((size_t)n * sizeof *z[t - 1]);
+        sp_amg_apply(amg, x, z[t - 1]);
+        sp_amg_destroy(&amg);
+    }
+    sp_team_set(0);
+    CHECK_MSG(!memcmp(z[0], z[1], (size_t)n * sizeof *z[0]) &&
+                  !memcmp(z[0], z[2], (size_t)n * sizeof *z[0]),
+              "the V-cycle differs between 1, 2 and 3 threads");
+    for (int t = 0; t < 3; t++)
+        free(z[t]);
+    free(x), free(Mx);
+    problem_free(&pr);
+}
+
 static void test_baseline(sprout_ctx *ctx)
 {
     problem pr;
@@ -632,6 +671,7 @@ int main(int argc, char **argv)
     CHECK(hd > 0 && hd < 100);
     test_spmv_multi(ctx);
     test_symmetry(ctx);
+    test_restriction_ranges(ctx);
     test_stale(ctx);
     test_dirichlet(ctx);
     test_baseline(ctx);
