@@ -84,8 +84,7 @@ static int colour_chunks(const sprout_mesh *m, sp_pattern *p)
     int rc = -1;
     p->nchunks = nch;
     p->chunks = sp_malloc((size_t)(nch > 0 ? nch : 1) * sizeof *p->chunks);
-    p->cptr = sp_calloc((size_t)SP_COLOUR_WORDS * 64 + 2, sizeof *p->cptr);
-    if (!mask || !col || !p->chunks || !p->cptr)
+    if (!mask || !col || !p->chunks)
         goto done;
     int ncol = 0;
     for (int k = 0; k < nch; k++) {
@@ -115,18 +114,25 @@ static int colour_chunks(const sprout_mesh *m, sp_pattern *p)
         col[k] = c;
         ncol = c + 1 > ncol ? c + 1 : ncol;
     }
-    /* counting sort of the chunks by colour */
-    for (int k = 0; k < nch; k++)
-        p->cptr[col[k] + 1]++;
-    for (int c = 0; c < ncol; c++)
-        p->cptr[c + 1] += p->cptr[c];
-    int *fill = sp_malloc((size_t)(ncol > 0 ? ncol : 1) * sizeof *fill);
-    if (!fill)
+    /* counting sort of the chunks by group (block, colour) */
+    int nb = (nch + SP_BLOCK_CHUNKS - 1) / SP_BLOCK_CHUNKS;
+    nb = nb > 0 ? nb : 1;
+    size_t ng = (size_t)nb * ncol;
+    p->cptr = sp_calloc(ng + 2, sizeof *p->cptr);
+    int *fill = sp_malloc((ng + 1) * sizeof *fill);
+    if (!p->cptr || !fill) {
+        free(fill);
         goto done;
-    memcpy(fill, p->cptr, (size_t)ncol * sizeof *fill);
+    }
     for (int k = 0; k < nch; k++)
-        p->chunks[fill[col[k]]++] = k;
+        p->cptr[(size_t)(k / SP_BLOCK_CHUNKS) * ncol + col[k] + 1]++;
+    for (size_t g = 0; g < ng; g++)
+        p->cptr[g + 1] += p->cptr[g];
+    memcpy(fill, p->cptr, ng * sizeof *fill);
+    for (int k = 0; k < nch; k++)
+        p->chunks[fill[(size_t)(k / SP_BLOCK_CHUNKS) * ncol + col[k]]++] = k;
     free(fill);
+    p->nblocks = nb;
     p->ncolours = ncol;
     rc = 0;
 done:
@@ -320,13 +326,15 @@ int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud)
 {
     int bad = p->ne;
     SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(min : bad) if (p->ne >= SP_PAR_MIN))
-    for (int c = 0; c < p->ncolours; c++) {
+    for (int g = 0; g < p->nblocks * p->ncolours; g++) {
+        if (p->cptr[g + 1] == p->cptr[g])
+            continue; /* (every thread alike) */
         /* the overflow colour is one work item: its chunks in order */
-        int serial = c == SP_COLOUR_SERIAL;
-        int nitems = serial ? 1 : p->cptr[c + 1] - p->cptr[c];
+        int serial = g % p->ncolours == SP_COLOUR_SERIAL;
+        int nitems = serial ? 1 : p->cptr[g + 1] - p->cptr[g];
         SP_PRAGMA(omp for schedule(static))
         for (int it = 0; it < nitems; it++) {
-            int k0 = serial ? p->cptr[c] : p->cptr[c] + it, k1 = serial ? p->cptr[c + 1] : k0 + 1;
+            int k0 = serial ? p->cptr[g] : p->cptr[g] + it, k1 = serial ? p->cptr[g + 1] : k0 + 1;
             for (int kk = k0; kk < k1; kk++) {
                 int lo, hi;
                 sp_chunk_range(p, p->chunks[kk], &lo, &hi);

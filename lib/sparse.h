@@ -40,12 +40,19 @@ typedef struct sp_pattern {
     int nslots;
     /* elements in chunks of SP_CHUNK_ELEMS consecutive ones, the chunks
      * coloured so that no two of a colour share a vertex: chunks of one
-     * colour may be assembled concurrently, each in element order */
-    int nchunks, ncolours;
-    int *cptr;      /* ncolours + 1 pointers into chunks */
-    int *chunks;    /* chunk numbers, colour by colour, ascending in one */
+     * colour may be assembled concurrently, each in element order. They
+     * are taken block by block (SP_BLOCK_CHUNKS consecutive chunks), the
+     * colours in turn within each: the vertex data and matrix rows a block
+     * touches are still in the cache when its next colour comes (the
+     * colours swept over the whole mesh once each, 10% slower an assembly
+     * at 10^6 vertices); a mesh of one block is taken colour by colour. */
+    int nchunks, ncolours, nblocks;
+    int *cptr;      /* nblocks * ncolours + 1 pointers into chunks: group
+                       (block b, colour c) is b * ncolours + c */
+    int *chunks;    /* chunk numbers, group by group, ascending in one */
 } sp_pattern;
 #define SP_CHUNK_ELEMS 128
+#define SP_BLOCK_CHUNKS 512
 /* chunks left over when the colours run out share this last colour and
  * are assembled in order on one thread */
 #define SP_COLOUR_SERIAL 512

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Results do not depend on thread settings: a refined model that crosses
 # from the Cholesky path into AMG with a diffusing polariser, and a
-# diffusing morphogen on a 5,437-vertex sphere, each run under every
+# diffusing morphogen on a 5,437-vertex sphere, and a sphere of 112,920
+# elements (the assembly's blocks of chunks), each run under every
 # combination of OMP_NUM_THREADS and OPENBLAS_NUM_THREADS in {1, 2, 4}
 # (and with option threads fixed at 1 and 2 under the machine's defaults),
 # from an environment with neither set: every .vtu of every run must be
@@ -34,10 +35,21 @@ return { mesh = m, options = { dt = 0.1, steps = 3 },
     for i = 1, #X do KP[i] = 0.2 + X[i] ^ 2 + G[i]; KR[i] = 0.1 * Z[i] ^ 2 end
   end }
 EOM
+# more than 65,536 elements: the assembly takes its chunks in blocks
+cat > blocked.lua <<'EOM'
+local sprout = require "sprout"
+local m = sprout.sphere { radius = 1, resolution = 13 }
+assert(m:nelements() > 65536, "too few elements for two blocks of chunks")
+return { mesh = m, options = { dt = 0.1, steps = 2 },
+  interaction = function(m)
+    local X, Y, Z = m:coords(); local KP, KR = m:field("KPAR"), m:field("KPER")
+    for i = 1, #X do KP[i] = 0.5 + X[i] ^ 2; KR[i] = 0.1 + 0.3 * Y[i] * Z[i] end
+  end }
+EOM
 clean_env() { env -u OMP_NUM_THREADS -u OPENBLAS_NUM_THREADS -u GOTO_NUM_THREADS -u OMP_WAIT_POLICY \
                   -u GOMP_SPINCOUNT "$@"; }
 fails=0; runs=0
-for model in refined diffusing; do
+for model in refined diffusing blocked; do
   ref=""
   for omp in 1 2 4; do
     for blas in 1 2 4 default; do
