@@ -26,49 +26,119 @@
 
 #include "butterfly.h"
 #include "memory.h"
+#include "parallel.h"
 #include "rebuild.h"
 #include "refine.h"
 #include "solver.h"
+#include "sparse.h"
 
 const int SP_TET_EDGE[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 const int SP_TET_FACE_EDGES[4][3] = {{3, 4, 5}, {1, 2, 5}, {0, 2, 4}, {0, 1, 3}};
 
 /* ------------------------------------------------------------------ edges */
 
+/* The edges in order of first appearance (element by element, local edge
+ * by local edge), made in parallel: each vertex takes the edges it is the
+ * smaller end of, from its elements in ascending order, so that the first
+ * time it meets a neighbour is that edge's first appearance (position 6 e
+ * + k, marked in a bitmap); an edge's number is then the count of first
+ * appearances before it. The numbers a hash filled in element order gives,
+ * without its serial pass (2.1 s of a refinement's 3.6 s at 6.2 million
+ * tetrahedra). The hash is made only where edges are looked up by their
+ * ends (sp_edges_index). */
 int sp_edges_build(sprout_ctx *ctx, const sprout_mesh *m, sp_edges *E)
 {
     memset(E, 0, sizeof *E);
-    int cap = m->ne + m->nv + 16;
-    E->v = sp_malloc((size_t)2 * cap * sizeof *E->v);
-    E->tet_edge = sp_malloc((size_t)6 * m->ne * sizeof *E->tet_edge);
-    if (!E->v || !E->tet_edge || sp_ehash_init(&E->h, (size_t)cap))
+    int nv = m->nv, ne = m->ne, nomem = 0;
+    size_t np = (size_t)6 * ne, nw = np / 64 + 1; /* 6 ne < INT_MAX: the element limit */
+    int *ip = NULL, *ie = NULL;
+    uint64_t *first = sp_calloc(nw, sizeof *first);
+    int *before = sp_malloc((nw + 1) * sizeof *before);
+    int *te = E->tet_edge = sp_malloc((np + 1) * sizeof *E->tet_edge);
+    if (!first || !before || !te || sp_vertex_elements(m, &ip, &ie))
         goto nomem;
-    for (int e = 0; e < m->ne; e++) {
-        const int *c = &m->conn[4 * e];
-        for (int k = 0; k < 6; k++) {
-            int a = c[SP_TET_EDGE[k][0]], b = c[SP_TET_EDGE[k][1]], ins;
-            int *slot = sp_ehash_get(&E->h, sp_ekey(a, b), E->n, &ins);
-            if (!slot)
-                goto nomem;
-            if (ins) {
-                if (E->n == cap) {
-                    cap *= 2;
-                    int *nv = sp_realloc(E->v, (size_t)2 * cap * sizeof *nv);
-                    if (!nv)
-                        goto nomem;
-                    E->v = nv;
+    /* te[p]: the position of the first appearance of local edge p's edge */
+    SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(|| : nomem) if (ne >= SP_PAR_MIN))
+    {
+        int *mark = sp_malloc(((size_t)nv + 1) * sizeof *mark);
+        int *pos = sp_malloc(((size_t)nv + 1) * sizeof *pos);
+        int ok = mark && pos;
+        nomem = !ok;
+        for (int v = 0; ok && v < nv; v++)
+            mark[v] = -1;
+        SP_PRAGMA(omp for schedule(static, 1024))
+        for (int a = 0; a < nv; a++) {
+            if (!ok)
+                continue;
+            for (int q = ip[a]; q < ip[a + 1]; q++) {
+                int e = ie[q];
+                const int *c = &m->conn[4 * (size_t)e];
+                for (int k = 0; k < 6; k++) {
+                    int u = c[SP_TET_EDGE[k][0]], w = c[SP_TET_EDGE[k][1]];
+                    if ((u < w ? u : w) != a)
+                        continue;
+                    int b = u < w ? w : u, p = 6 * e + k;
+                    if (mark[b] != a) {
+                        mark[b] = a;
+                        pos[b] = p;
+                        __atomic_fetch_or(&first[p / 64], (uint64_t)1 << (p % 64),
+                                          __ATOMIC_RELAXED);
+                    }
+                    te[p] = pos[b];
                 }
-                E->v[2 * E->n] = a < b ? a : b;
-                E->v[2 * E->n + 1] = a < b ? b : a;
-                E->n++;
             }
-            E->tet_edge[6 * e + k] = *slot;
         }
+        free(mark);
+        free(pos);
     }
+    if (nomem)
+        goto nomem;
+    before[0] = 0;
+    for (size_t w = 0; w < nw; w++)
+        before[w + 1] = before[w] + __builtin_popcountll(first[w]);
+    E->n = before[nw];
+    if (!(E->v = sp_malloc(((size_t)2 * E->n + 2) * sizeof *E->v)))
+        goto nomem;
+    SP_PAR_FOR(np)
+    for (size_t p = 0; p < np; p++) {
+        int f = te[p];
+        te[p] = before[f / 64] + __builtin_popcountll(first[f / 64] &
+                                                      (((uint64_t)1 << (f % 64)) - 1));
+    }
+    SP_PAR_FOR(nw)
+    for (size_t w = 0; w < nw; w++)
+        for (uint64_t bits = first[w]; bits; bits &= bits - 1) {
+            int p = (int)(64 * w) + __builtin_ctzll(bits), id = te[p];
+            const int *c = &m->conn[4 * (size_t)(p / 6)];
+            int u = c[SP_TET_EDGE[p % 6][0]], v = c[SP_TET_EDGE[p % 6][1]];
+            E->v[2 * (size_t)id] = u < v ? u : v;
+            E->v[2 * (size_t)id + 1] = u < v ? v : u;
+        }
+    free(ip);
+    free(ie);
+    free(first);
+    free(before);
     return SPROUT_OK;
 nomem:
+    free(ip);
+    free(ie);
+    free(first);
+    free(before);
     sp_edges_free(E);
     return sp_error(ctx, SPROUT_ENOMEM, "out of memory building the edge list");
+}
+
+int sp_edges_index(sprout_ctx *ctx, sp_edges *E)
+{
+    if (sp_ehash_init(&E->h, (size_t)E->n))
+        goto nomem;
+    for (int i = 0; i < E->n; i++)
+        if (!sp_ehash_get(&E->h, sp_ekey(E->v[2 * i], E->v[2 * i + 1]), i, NULL))
+            goto nomem;
+    return SPROUT_OK;
+nomem:
+    sp_ehash_free(&E->h);
+    return sp_error(ctx, SPROUT_ENOMEM, "out of memory indexing the edge list");
 }
 
 void sp_edges_free(sp_edges *E)
@@ -577,6 +647,10 @@ int sp_refine_pairs(sprout_ctx *ctx, sprout_mesh *m, int npairs, const int *pair
     int rc = sp_edges_build(ctx, m, &E);
     if (rc)
         return rc;
+    if ((rc = sp_edges_index(ctx, &E))) {
+        sp_edges_free(&E);
+        return rc;
+    }
     unsigned char *sel = sp_calloc((size_t)E.n + 1, 1);
     double *len = sp_malloc((size_t)(E.n + 1) * sizeof *len);
     if (!sel || !len) {

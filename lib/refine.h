@@ -41,10 +41,12 @@ typedef struct sp_edges {
     int n;          /* edges */
     int *v;         /* 2n end vertices, v[2i] < v[2i+1] */
     int *tet_edge;  /* 6 per element: the edge of local edge k */
-    sp_ehash h;     /* (a,b) -> edge index */
+    sp_ehash h;     /* (a,b) -> edge index, once sp_edges_index made it */
 } sp_edges;
 /* Edges numbered in order of first appearance in the connectivity. */
 int sp_edges_build(sprout_ctx *ctx, const sprout_mesh *m, sp_edges *E);
+/* E->h, to look edges up by their ends */
+int sp_edges_index(sprout_ctx *ctx, sp_edges *E);
 void sp_edges_free(sp_edges *E);
 
 /* The reduction of formulation step 9: repeatedly drop, from every face with

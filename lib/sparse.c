@@ -228,22 +228,17 @@ static int row_find(const int *row, int n, int u)
     return lo;
 }
 
-int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *p)
+/* (ne npe fits an int: the mesh's element limit) */
+int sp_vertex_elements(const sprout_mesh *m, int **pip, int **pie)
 {
-    int rc = SPROUT_OK;
-    memset(p, 0, sizeof *p);
     int nv = m->nv, ne = m->ne, npe = m->type;
-    p->nv = nv;
-    p->bs = bs;
-    p->n = bs * nv;
-    p->npe = npe;
-    p->ne = ne;
-    /* each vertex's elements, ascending (CSR; ne npe fits an int: the
-     * mesh's element limit) */
     int *ip = sp_calloc((size_t)nv + 1, sizeof *ip);
     int *ie = sp_malloc(((size_t)ne * npe + 1) * sizeof *ie);
-    if (!ip || !ie)
-        goto oom;
+    if (!ip || !ie) {
+        free(ip);
+        free(ie);
+        return -1;
+    }
     for (size_t k = 0; k < (size_t)ne * npe; k++)
         ip[m->conn[k] + 1]++;
     for (int v = 0; v < nv; v++)
@@ -254,6 +249,24 @@ int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *
     for (int v = nv; v > 0; v--)
         ip[v] = ip[v - 1];
     ip[0] = 0;
+    *pip = ip;
+    *pie = ie;
+    return 0;
+}
+
+int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *p)
+{
+    int rc = SPROUT_OK;
+    memset(p, 0, sizeof *p);
+    int nv = m->nv, ne = m->ne, npe = m->type;
+    p->nv = nv;
+    p->bs = bs;
+    p->n = bs * nv;
+    p->npe = npe;
+    p->ne = ne;
+    int *ip = NULL, *ie = NULL;
+    if (sp_vertex_elements(m, &ip, &ie))
+        goto oom;
     p->rp = sp_malloc(((size_t)nv + 1) * sizeof *p->rp);
     p->dpos = sp_malloc((size_t)(nv > 0 ? nv : 1) * sizeof *p->dpos);
     if (!p->rp || !p->dpos)

@@ -75,6 +75,10 @@ typedef int (*sp_element_fn)(void *ud, int e);
 int sp_pattern_foreach(const sp_pattern *p, sp_element_fn fn, void *ud);
 
 int sp_pattern_build(sprout_ctx *ctx, const sprout_mesh *m, int bs, sp_pattern *p);
+/* Each vertex's elements, ascending: vertex v's are (*ie)[(*ip)[v] ..
+ * (*ip)[v + 1]) (CSR, nv + 1 and ne * npe entries; freed by the caller).
+ * -1 when out of memory (nothing to free). */
+int sp_vertex_elements(const sprout_mesh *m, int **ip, int **ie);
 /* Keep only the blocks on and above the diagonal (about 45% of the
  * values' memory less); every function here then reads and adds through
  * the slots. SPROUT_ENOMEM (p unchanged) when out of memory. */

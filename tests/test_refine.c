@@ -23,6 +23,7 @@
 #include "butterfly.h"
 #include "check.h"
 #include "internal.h"
+#include "parallel.h"
 #include "refine.h"
 #include "solver.h"
 #include "sprout.h"
@@ -1206,12 +1207,66 @@ static void log_fn(void *ud, const char *msg)
         printf("  [log] %s\n", msg);
 }
 
+/* The edge list made in parallel numbers the edges as a hash filled in
+ * element order does (first appearance), for 1, 2 and 3 threads, on a
+ * sphere and on a refined (less regular) mesh; the index finds each. */
+static void test_edges_numbering(sprout_ctx *ctx)
+{
+    sprout_mesh *m;
+    CHECK_OK(ctx, sprout_mesh_sphere(ctx, 1.0, 9, &m));
+    for (int round = 0; round < 2; round++) {
+        if (round == 1) { /* refined: new vertices and elements at the ends */
+            int nsplit = 0;
+            CHECK_OK(ctx, sprout_option_set_number(ctx, "refine_length", 0.08));
+            CHECK_OK(ctx, sprout_mesh_refine(ctx, m, &nsplit));
+            CHECK(nsplit > 1000);
+        }
+        int ne = sprout_mesh_num_elements(m), n = 0, bad = 0;
+        const int *conn = m->conn;
+        sp_ehash h;
+        CHECK(sp_ehash_init(&h, (size_t)ne * 2) == 0);
+        int *te = malloc((size_t)6 * ne * sizeof *te), *v = malloc((size_t)12 * ne * sizeof *v);
+        for (int e = 0; e < ne; e++)
+            for (int k = 0; k < 6; k++) {
+                int a = conn[4 * e + SP_TET_EDGE[k][0]], b = conn[4 * e + SP_TET_EDGE[k][1]], ins;
+                int *slot = sp_ehash_get(&h, sp_ekey(a, b), n, &ins);
+                if (ins) {
+                    v[2 * n] = a < b ? a : b, v[2 * n + 1] = a < b ? b : a;
+                    n++;
+                }
+                te[6 * e + k] = *slot;
+            }
+        for (int t = 1; t <= 3; t++) {
+            sp_team_set(t);
+            sp_edges E;
+            CHECK_OK(ctx, sp_edges_build(ctx, m, &E));
+            CHECK_OK(ctx, sp_edges_index(ctx, &E));
+            bad = E.n != n || memcmp(E.v, v, (size_t)2 * n * sizeof *v) ||
+                  memcmp(E.tet_edge, te, (size_t)6 * ne * sizeof *te);
+            for (int i = 0; i < E.n && !bad; i += 97)
+                bad = sp_ehash_find(&E.h, sp_ekey(E.v[2 * i + 1], E.v[2 * i])) != i;
+            CHECK_MSG(!bad, "round %d, %d threads: %d edges against %d in element order", round, t,
+                      E.n, n);
+            sp_edges_free(&E);
+        }
+        sp_team_set(0);
+        printf("edge numbering: %d elements, %d edges, as in element order for 1-3 threads\n", ne,
+               n);
+        sp_ehash_free(&h);
+        free(te);
+        free(v);
+    }
+    sprout_mesh_destroy(&m);
+    CHECK_OK(ctx, sprout_option_set(ctx, "refine_length", "0"));
+}
+
 int main(void)
 {
     sprout_ctx *ctx;
     CHECK_OK(NULL, sprout_ctx_create(&ctx));
     sprout_set_log(ctx, log_fn, NULL);
     test_single_tet(ctx);
+    test_edges_numbering(ctx);
     test_templates_in_mesh(ctx);
     test_property(ctx);
     test_carry(ctx);
