@@ -1707,15 +1707,17 @@ static int smooth_prolongator(const amg_level *L, const bsr *Pt, double omega, b
 }
 
 /* The restriction's ranges: coarse rows split evenly, and for each the
- * fine rows that hold its blocks. As many ranges as the team has threads:
- * a fine row with blocks in two ranges is read by both (a quarter of level
- * 0's rows in 8 ranges at 10^6 vertices, 4% in 2), and since each coarse
- * sum adds its terms in ascending fine rows whatever the ranges, the
- * numbers do not depend on how many there are. */
+ * fine rows that hold its blocks. As many ranges as threads may run them
+ * (the most a team has, not this step's team, which a busy machine may
+ * have cut to one while the hierarchy lasts for many steps): a fine row
+ * with blocks in two ranges is read by both (a quarter of level 0's rows
+ * in 8 ranges at 10^6 vertices, 4% in 2), and since each coarse sum adds
+ * its terms in ascending fine rows whatever the ranges, the numbers do not
+ * depend on how many there are. */
 static int restriction_ranges(amg_level *L)
 {
     const bsr *P = &L->P;
-    int nc = P->nc, np = nc / 64, nt = sp_team();
+    int nc = P->nc, np = nc / 64, nt = sp_team_max();
     np = np < 1 ? 1 : np > SP_AMG_PARTS ? SP_AMG_PARTS : np;
     np = np > nt ? nt : np;
     L->rparts = np;

@@ -18,6 +18,9 @@
 #include <stdint.h>
 #include <string.h>
 #include <time.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "amg.h"
 #include "elasticity.h"
@@ -400,7 +403,7 @@ static void test_symmetry(sprout_ctx *ctx)
 }
 
 /* Level 0 of an elasticity system of more than 2^17 vertices restricts by
- * ranges of coarse rows, as many as the team has threads: the V-cycle is
+ * ranges of coarse rows, as many as a team may have threads: the V-cycle is
  * the same to the bit for 1, 2 and 3 threads (each coarse sum adds its
  * terms in ascending fine rows whatever the ranges), and symmetric (the
  * ranges together are P^T). */
@@ -412,7 +415,14 @@ static void test_restriction_ranges(sprout_ctx *ctx)
     CHECK_MSG(pr.m->nv > (1 << 17), "%d vertices: too few for the ranges", pr.m->nv);
     double *x = malloc((size_t)n * sizeof *x), *Mx = malloc((size_t)n * sizeof *Mx);
     double *z[3];
+#ifdef _OPENMP
+    int max0 = omp_get_max_threads();
+#endif
     for (int t = 1; t <= 3; t++) {
+        /* the ranges follow the most threads a team may have */
+#ifdef _OPENMP
+        omp_set_num_threads(t);
+#endif
         sp_team_set(t);
         sp_amg *amg;
         CHECK_OK(ctx, sp_amg_setup(ctx, &pr.p, pr.vals, pr.m->x, pr.pin, &amg));
@@ -428,6 +438,9 @@ static void test_restriction_ranges(sprout_ctx *ctx)
         sp_amg_destroy(&amg);
     }
     sp_team_set(0);
+#ifdef _OPENMP
+    omp_set_num_threads(max0);
+#endif
     CHECK_MSG(!memcmp(z[0], z[1], (size_t)n * sizeof *z[0]) &&
                   !memcmp(z[0], z[2], (size_t)n * sizeof *z[0]),
               "the V-cycle differs between 1, 2 and 3 threads");
