@@ -668,15 +668,6 @@ SP_INLINE void gemm_k(const double *A, const double *B, double *C, int m, int k,
     }
 }
 
-/* a thread's marker array for spgemm_k: nc entries of -1 (NULL: no memory) */
-static int *new_marks(int nc)
-{
-    int *mark = sp_malloc((size_t)(nc > 0 ? nc : 1) * sizeof *mark);
-    for (int j = 0; mark && j < nc; j++)
-        mark[j] = -1;
-    return mark;
-}
-
 /* row I of C = A B (its pattern's places counted in C->rp), the blocks in
  * the order the row first meets them */
 SP_INLINE void spgemm_row_k(const bsr *A, const bsr *B, bsr *C, int *mark, int I, int m, int k,
@@ -716,7 +707,7 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n)
     /* pass 1: each row's block count */
     SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr * m >= SP_PAR_MIN) reduction(| : fail))
     {
-        int *mark = new_marks(nc);
+        int *mark = sp_marks(nc);
         if (!mark)
             fail = 1;
         SP_PRAGMA(omp for schedule(static))
@@ -759,7 +750,7 @@ SP_INLINE int spgemm_k(const bsr *A, const bsr *B, bsr *C, int m, int k, int n)
     /* pass 2: the blocks, in the order a row first meets them */
     SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr * m >= SP_PAR_MIN) reduction(| : fail))
     {
-        int *mark = new_marks(nc);
+        int *mark = sp_marks(nc);
         if (!mark)
             fail = 1;
         /* a thread's rows ascend, so a marker below rp[I] is an earlier row's */
@@ -915,7 +906,7 @@ static int pattern_product(int nr, const int *arp, const int *aci, const int *br
     for (int pass = 0; pass < 2 && !fail; pass++) {
         SP_PRAGMA(omp parallel num_threads(sp_team()) if (nr >= SP_PAR_MIN) reduction(| : fail))
         {
-            int *mark = new_marks(nc);
+            int *mark = sp_marks(nc);
             if (!mark)
                 fail = 1;
             SP_PRAGMA(omp for schedule(static))
@@ -1137,7 +1128,7 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
         }
         SP_PRAGMA(omp parallel num_threads(sp_team()) if ((r1 - r0) * m >= SP_PAR_MIN) reduction(| : fail))
         {
-            int *mk = new_marks(nc);
+            int *mk = sp_marks(nc);
             if (!mk)
                 fail = 1;
             SP_PRAGMA(omp for schedule(static))
@@ -1156,7 +1147,7 @@ SP_INLINE int galerkin_k(const bsr *A, const bsr *P, bsr *U, int m, int n)
         /* U(I, J) += P(i, I)^T (A P)(i, J) over ascending i, J >= I */
         SP_PRAGMA(omp parallel num_threads(sp_team()) if ((c1 - c0) * n >= SP_PAR_MIN / 8) reduction(| : fail))
         {
-            int *mk = new_marks(nc);
+            int *mk = sp_marks(nc);
             if (!mk)
                 fail = 1;
             SP_PRAGMA(omp for schedule(static))
@@ -1224,15 +1215,13 @@ static int bsr_galerkin_upper(const bsr *A, const bsr *P, bsr *U)
 static int bfs_order(const sp_pattern *p, int *perm)
 {
     int nv = p->nv, pos = 0, id = 0;
-    int *mark = sp_malloc((size_t)(nv > 0 ? nv : 1) * sizeof *mark);
+    int *mark = sp_marks(nv);
     unsigned char *done = sp_calloc((size_t)(nv > 0 ? nv : 1), 1);
     if (!mark || !done) {
         free(mark);
         free(done);
         return -1;
     }
-    for (int v = 0; v < nv; v++)
-        mark[v] = -1;
     for (int s0 = 0; s0 < nv; s0++) {
         if (done[s0])
             continue;

@@ -48,6 +48,14 @@ void *sp_calloc(size_t n, size_t size)
     return p;
 }
 
+int *sp_marks(int n)
+{
+    int *mark = sp_malloc((size_t)(n > 0 ? n : 1) * sizeof *mark);
+    for (int j = 0; mark && j < n; j++)
+        mark[j] = -1;
+    return mark;
+}
+
 /* A large block grows into a fresh one, advised before it is touched, and
  * a copy; realloc would move a mapped block with mremap, whose pages stay
  * 4 KiB ones wherever the old and new addresses differ modulo 2 MiB (the

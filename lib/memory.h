@@ -20,5 +20,9 @@
 void *sp_malloc(size_t bytes);
 void *sp_calloc(size_t n, size_t size);
 void *sp_realloc(void *p, size_t bytes);
+/* n ints (at least one), each -1: a marker array with nothing marked yet
+ * (the per-thread marks of the parallel passes over rows and vertices);
+ * NULL when out of memory */
+int *sp_marks(int n);
 
 #endif /* SPROUT_MEMORY_H */

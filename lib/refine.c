@@ -60,12 +60,10 @@ int sp_edges_build(sprout_ctx *ctx, const sprout_mesh *m, sp_edges *E)
     /* te[p]: the position of the first appearance of local edge p's edge */
     SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(|| : nomem) if (ne >= SP_PAR_MIN))
     {
-        int *mark = sp_malloc(((size_t)nv + 1) * sizeof *mark);
+        int *mark = sp_marks(nv);
         int *pos = sp_malloc(((size_t)nv + 1) * sizeof *pos);
         int ok = mark && pos;
         nomem = !ok;
-        for (int v = 0; ok && v < nv; v++)
-            mark[v] = -1;
         SP_PRAGMA(omp for schedule(static, 1024))
         for (int a = 0; a < nv; a++) {
             if (!ok)

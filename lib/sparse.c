@@ -185,12 +185,10 @@ static int neighbour_pass(const sprout_mesh *m, const int *ip, const int *ie, sp
     int nv = m->nv, nomem = 0;
     SP_PRAGMA(omp parallel num_threads(sp_team()) reduction(|| : nomem) if (m->ne >= SP_PAR_MIN))
     {
-        int *mark = sp_malloc(((size_t)nv + 1) * sizeof *mark);
+        int *mark = sp_marks(nv);
         int *row = sp_malloc((SP_PATTERN_MAX_ROW + 1) * sizeof *row);
         int ok = mark && row;
         nomem = !ok;
-        for (int v = 0; ok && v < nv; v++)
-            mark[v] = -1;
         SP_PRAGMA(omp for schedule(static, 1024))
         for (int v = 0; v < nv; v++) {
             if (!ok)
